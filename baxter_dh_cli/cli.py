@@ -11,11 +11,12 @@ import sys
 
 import typer
 
-from . import __version__
+from . import __version__, coercion
 from .options import AllowEnv, AllowPaths, NoSandbox, PackagePaths, XacroArgs
 
 app = typer.Typer(
     name="baxter-dh",
+    cls=coercion.Group,
     add_completion=False,
     pretty_exceptions_enable=False,
     # Plain click help: rich's help layout costs ~0.1 s at every --help.
@@ -50,17 +51,16 @@ def _main(
 
 
 def _stderr():
-    from rich.console import Console
+    """A rich console on stderr, for the tables of batch and compare."""
+    from .messages import console
 
-    # Wide enough for the table when stderr is a file or a pipe (rich assumes 80 there).
-    return Console(stderr=True, highlight=False, width=None if sys.stderr.isatty() else 100)
+    return console()
 
 
 def _fail(message: str, code: int) -> typer.Exit:
-    from rich.markup import escape
+    from .messages import Stderr
 
-    # The message is plain text: brackets in it (".[plot]", "[lower, upper]") are not markup.
-    _stderr().print(f"[bold red]error:[/bold red] {escape(message)}", highlight=False, soft_wrap=True)
+    Stderr().error(message)
     return typer.Exit(code)
 
 
@@ -123,7 +123,7 @@ def sandbox_policy(allow_path: list[str], allow_env: list[str], no_sandbox: bool
     )
 
 
-@app.command()
+@app.command(cls=coercion.Command)
 def convert(
     inputs: list[str] | None = typer.Argument(
         None,
@@ -232,6 +232,8 @@ def convert(
             self_check=self_check,
             command=None,
             sandbox=policy,
+            verify_dynamics=verify_dynamics,
+            gravity=g,
         )
         from .batchcli import run_batch
 
@@ -297,6 +299,7 @@ def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet
     from . import api, export, verify
     from . import output as out
     from .errors import ConversionError
+    from .messages import Stderr
 
     the_format = _format(fmt, output)
     to_file = output not in (None, "-")
@@ -305,13 +308,15 @@ def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet
             out.check_target(output)
         path, stdin_text = _read_input(inputs)
         conv = api.convert(path, stdin_text=stdin_text, **options)
-        err = _stderr()
+        err = Stderr()
         if verbose:
             for line in conv.source.warnings:
-                err.print(f"xacro: {line}", markup=False)
+                err.line(f"xacro: {line}")
         table_on_terminal = the_format == "table" and not to_file and sys.stdout.isatty()
         if not quiet and not table_on_terminal:
-            _summary(err, conv)
+            from .export import table
+
+            err.lines(table.lines(conv))
         failed = conv.report is not None and not conv.report.passed
         dyn_report = conv.dynamics.report if conv.dynamics is not None else None
         dyn_failed = dyn_report is not None and not dyn_report.passed
@@ -322,7 +327,7 @@ def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet
                 from . import dynamics
 
                 dynamics.require(dyn_report, conv.source.label)
-            err.print("[bold red]verification failed[/bold red]; writing anyway (--force)")
+            err.line("verification failed; writing anyway (--force)", "bold red")
         if table_on_terminal:
             from rich.console import Console
 
@@ -336,7 +341,7 @@ def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet
             if to_file:
                 out.write_atomic(output, text)
                 if not quiet:
-                    err.print(f"wrote {output} ({the_format})", markup=False)
+                    err.line(f"wrote {output} ({the_format})")
             else:
                 sys.stdout.write(text)
                 sys.stdout.flush()
@@ -346,14 +351,7 @@ def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet
         raise _fail(str(e), e.exit_code) from None
 
 
-def _summary(console, conv) -> None:
-    from .export import table
-
-    for item in table.renderables(conv):
-        console.print(item)
-
-
-@app.command()
+@app.command(cls=coercion.Command)
 def chains(
     input: str | None = typer.Argument(
         None, help="A .urdf or xacro file, - for stdin; none: the bundled Baxter."
@@ -395,8 +393,8 @@ def chains(
 
 from . import compare_cli  # noqa: E402
 
-app.command("compare")(compare_cli.compare)
-app.command("plot")(compare_cli.plot)
+app.command("compare", cls=coercion.Command)(compare_cli.compare)
+app.command("plot", cls=coercion.Command)(compare_cli.plot)
 
 
 def main() -> None:

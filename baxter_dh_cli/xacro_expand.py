@@ -232,6 +232,7 @@ def _hooks(xacro_module, access: Access, budget: _Budget, limits: Limits):
     """
     import glob
 
+    _defer_yaml()
     from xacro import substitution_args as sa
 
     def package(name: str, expr: str) -> str:
@@ -367,6 +368,28 @@ def _parse_xacro_file(xacro_module, original_parse, access: Access, budget: _Bud
     if isinstance(inp, str):
         return _without_blank_text(xml.dom.minidom.parseString(urdfcheck.without_declaration(inp)))
     return original_parse(inp, filename)  # a DOM or file object (not used by expand_text)
+
+
+class _DeferredYaml(types.ModuleType):
+    """Stands for PyYAML until something uses it: then imports it and hands it over."""
+
+    def __getattr__(self, name):
+        import importlib
+        import sys
+
+        if sys.modules.get("yaml") is self:
+            del sys.modules["yaml"]
+        return getattr(importlib.import_module("yaml"), name)
+
+
+def _defer_yaml() -> None:
+    """``xacro.substitution_args`` imports yaml (~10 ms) for what few descriptions use
+    (``xacro.load_yaml``, YAML-typed args): it gets a stand-in that imports yaml when touched."""
+    import importlib.util
+    import sys
+
+    if "yaml" not in sys.modules and importlib.util.find_spec("yaml") is not None:
+        sys.modules["yaml"] = _DeferredYaml("yaml")
 
 
 def _load_yaml(xacro_module, access: Access, filename):

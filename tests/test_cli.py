@@ -335,3 +335,42 @@ def test_every_registered_command_has_help_with_an_example():
     for name in names:
         r = run(name, "--help")
         assert r.exit_code == 0 and "Example" in r.stdout, name
+
+
+def _summary_run(env_extra=None, *args):
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k not in ("FORCE_COLOR", "NO_COLOR", "TTY_COMPATIBLE")}
+    env.update(env_extra or {})
+    return subprocess.run(
+        [sys.executable, "-m", "baxter_dh_cli", "convert", "-f", "json", "-n", "50", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+
+
+def test_summary_into_a_pipe_is_plain_whole_lines():
+    r = _summary_run()
+    assert r.returncode == 0, r.stderr
+    lines = r.stderr.splitlines()
+    assert "\x1b[" not in r.stderr  # no styles outside a terminal
+    assert lines[0] == "baxter left: left_arm_mount -> left_gripper (standard DH)"
+    verdict = [s for s in lines if s.startswith("verified on the zero pose + 50 random configurations")]
+    # One line, never wrapped: the numbers and their units together, for grep in a CI log.
+    assert len(verdict) == 1 and "position max" in verdict[0] and verdict[0].endswith("mrad")
+    # The table lines are as wide as each other, boxed, and name every joint of the arm.
+    table = [s for s in lines if s.startswith(("│", "┌", "├", "└"))]
+    assert len({len(s) for s in table}) == 1 and len(table) == 4 + 7
+    assert [s.split("│")[2].strip() for s in table[3:-1]] == [
+        f"left_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
+    ]
+
+
+def test_force_color_styles_the_summary_and_errors():
+    r = _summary_run({"FORCE_COLOR": "1"})
+    assert r.returncode == 0 and "\x1b[1m" in r.stderr and "\x1b[32m" in r.stderr  # bold title, green verdict
+    r = _summary_run({"FORCE_COLOR": "1"}, "--chain", "nose")
+    assert r.returncode == 1 and "\x1b[1;31merror:\x1b[0m" in r.stderr and "nose" in r.stderr
+    r = _summary_run(None, "--chain", "nose")
+    assert r.returncode == 1 and r.stderr.startswith("error: ") and len(r.stderr.splitlines()) == 1
