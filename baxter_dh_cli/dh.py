@@ -47,7 +47,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from fractions import Fraction
 
 import numpy as np
 
@@ -190,23 +189,33 @@ def _frame(origin: np.ndarray, z: np.ndarray, x: np.ndarray) -> np.ndarray:
 def _feet(p, u, q, v) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Common normal of lines p + t u and q + r v, exact for the given floats.
 
-    Returns the feet A, B and the vectors B - A and u × v, each computed in rational
-    arithmetic and rounded once. The 2x2 system is ill-conditioned for nearly parallel lines,
-    and B - A of nearly intersecting lines is a difference of close numbers; exact arithmetic
-    keeps the feet on the lines and the normal's direction perpendicular to both to the last bit.
+    Returns the feet A, B and the vectors B - A and u × v, each computed exactly and rounded
+    once. The 2x2 system is ill-conditioned for nearly parallel lines, and B - A of nearly
+    intersecting lines is a difference of close numbers; exact arithmetic keeps the feet on
+    the lines and the normal's direction perpendicular to both to the last bit.
+
+    Exact in integers: every float is an integer over a power of two, so all twelve are
+    integers over one common power of two ``D``, and each result is an integer quotient,
+    which Python rounds correctly (the same values as rational arithmetic, ~10x faster).
     """
-    P, U, Q, V = ([Fraction(float(c)) for c in vec] for vec in (p, u, q, v))
+    ratios = [float(c).as_integer_ratio() for vec in (p, u, q, v) for c in vec]
+    D = max(den for _, den in ratios)
+    P, U, Q, V = ([num * (D // den) for num, den in ratios[i : i + 3]] for i in range(0, 12, 3))
     W = [pi - qi for pi, qi in zip(P, Q, strict=True)]
     dot = lambda s, t: s[0] * t[0] + s[1] * t[1] + s[2] * t[2]  # noqa: E731
-    a, b, c, d, e = dot(U, U), dot(U, V), dot(V, V), dot(U, W), dot(V, W)
-    den = a * c - b * b
-    t = (b * e - c * d) / den
-    r = (a * e - b * d) / den
-    A = [pi + t * ui for pi, ui in zip(P, U, strict=True)]
-    B = [qi + r * vi for qi, vi in zip(Q, V, strict=True)]
-    N = [U[1] * V[2] - U[2] * V[1], U[2] * V[0] - U[0] * V[2], U[0] * V[1] - U[1] * V[0]]
-    as_array = lambda xs: np.array([float(x) for x in xs])  # noqa: E731
-    return as_array(A), as_array(B), as_array([bi - ai for ai, bi in zip(A, B, strict=True)]), as_array(N)
+    a, b, c, d, e = dot(U, U), dot(U, V), dot(V, V), dot(U, W), dot(V, W)  # each over D²
+    den = a * c - b * b  # over D⁴, as are the numerators of t and r: they are plain ratios
+    t, r = b * e - c * d, a * e - b * d  # t = t / den, r = r / den
+    A = [pi * den + t * ui for pi, ui in zip(P, U, strict=True)]  # each over D·den
+    B = [qi * den + r * vi for qi, vi in zip(Q, V, strict=True)]
+    N = [U[1] * V[2] - U[2] * V[1], U[2] * V[0] - U[0] * V[2], U[0] * V[1] - U[1] * V[0]]  # over D²
+    scale, D2 = D * den, D * D
+    return (
+        np.array([x / scale for x in A]),
+        np.array([y / scale for y in B]),
+        np.array([(y - x) / scale for x, y in zip(A, B, strict=True)]),
+        np.array([n / D2 for n in N]),
+    )
 
 
 def _reach(points, tip) -> float:

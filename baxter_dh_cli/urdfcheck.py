@@ -158,6 +158,18 @@ def _where(filename: str, elt) -> str:
     return f"{filename}:{elt.sourceline}: {label}"
 
 
+class _Where:
+    """``file:line: <tag name="...">``, formatted only when a message needs it."""
+
+    __slots__ = ("filename", "elt")
+
+    def __init__(self, filename: str, elt):
+        self.filename, self.elt = filename, elt
+
+    def __format__(self, spec: str) -> str:
+        return format(_where(self.filename, self.elt), spec)
+
+
 def numbers(
     filename: str, owner, elt, attr: str, count: int, default: str | None = None, limit: float | None = None
 ):
@@ -165,21 +177,22 @@ def numbers(
     raw = elt.get(attr, default)
     if raw is None:
         raise URDFError(f"{_where(filename, owner)}: <{elt.tag}> has no '{attr}' attribute")
-    parts = raw.split()
-    shown = f'<{elt.tag} {attr}="{show(raw)}">'
     try:
-        values = [float(p) for p in parts]
+        values = list(map(float, raw.split()))
     except ValueError:
-        raise URDFError(f"{_where(filename, owner)}: {shown}: not {count} numbers") from None
+        values = None
+    # The happy path builds no message: this runs for every number of every link and joint.
+    if values is not None and len(values) == count and all(map(math.isfinite, values)):
+        if limit is None or max(map(abs, values)) <= limit:
+            return values
+    where, shown = _where(filename, owner), f'<{elt.tag} {attr}="{show(raw)}">'
+    if values is None:
+        raise URDFError(f"{where}: {shown}: not {count} numbers")
     if len(values) != count:
-        raise URDFError(f"{_where(filename, owner)}: {shown}: {len(values)} numbers, expected {count}")
+        raise URDFError(f"{where}: {shown}: {len(values)} numbers, expected {count}")
     if not all(math.isfinite(v) for v in values):
-        raise URDFError(f"{_where(filename, owner)}: {shown}: not a finite number")
-    if limit is not None and any(abs(v) > limit for v in values):
-        raise URDFError(
-            f"{_where(filename, owner)}: {shown}: out of range (more than {limit:g} in magnitude)"
-        )
-    return values
+        raise URDFError(f"{where}: {shown}: not a finite number")
+    raise URDFError(f"{where}: {shown}: out of range (more than {limit:g} in magnitude)")
 
 
 def _name(filename: str, elt, attr: str = "name") -> str:
@@ -256,7 +269,7 @@ def _check_joints(filename: str, root, links: dict) -> dict:
     joints: dict[str, object] = {}
     for joint in root.findall("joint"):
         name = _name(filename, joint)
-        where = _where(filename, joint)
+        where = _Where(filename, joint)
         if name in joints:
             raise URDFError(f"{where}: duplicate joint name (first at line {joints[name].sourceline})")
         joints[name] = joint
@@ -278,7 +291,7 @@ def _check_joints(filename: str, root, links: dict) -> dict:
 
 def _check_joint_numbers(filename: str, joint, jtype: str) -> None:
     """Every number yourdfpy reads from a joint (it would raise a bare ValueError on garbage)."""
-    where = _where(filename, joint)
+    where = _Where(filename, joint)
     origin = joint.find("origin")
     if origin is not None:
         numbers(filename, joint, origin, "xyz", 3, "0 0 0", limit=MAX_GEOMETRY)

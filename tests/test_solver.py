@@ -13,6 +13,8 @@ import math
 import numpy as np
 import pytest
 import urdfgen
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from paths import FIXTURES, REPO
 from urdfgen import J
 
@@ -618,3 +620,42 @@ def test_docs_state_the_tolerances():
     for name in ("PARALLEL_TOL", "NEAR_PARALLEL_TOL", "INTERSECT_TOL", "COINCIDENT_TOL", "SNAP"):
         assert f"`{name}` = {_sci(getattr(dh, name))}" in text, name
     assert f"`ROUNDING` ≈ {dh.ROUNDING:g}" in text
+
+
+def _feet_rational(p, u, q, v):
+    """The common normal in Python's rational arithmetic: the reference for dh._feet."""
+    from fractions import Fraction
+
+    P, U, Q, V = ([Fraction(float(c)) for c in vec] for vec in (p, u, q, v))
+    W = [pi - qi for pi, qi in zip(P, Q, strict=True)]
+    dot = lambda s, t: sum(x * y for x, y in zip(s, t, strict=True))  # noqa: E731
+    a, b, c, d, e = dot(U, U), dot(U, V), dot(V, V), dot(U, W), dot(V, W)
+    den = a * c - b * b
+    t, r = (b * e - c * d) / den, (a * e - b * d) / den
+    A = [pi + t * ui for pi, ui in zip(P, U, strict=True)]
+    B = [qi + r * vi for qi, vi in zip(Q, V, strict=True)]
+    N = [U[1] * V[2] - U[2] * V[1], U[2] * V[0] - U[0] * V[2], U[0] * V[1] - U[1] * V[0]]
+    return [np.array([float(x) for x in xs]) for xs in (A, B, [y - x for x, y in zip(A, B, strict=True)], N)]
+
+
+_COORD = st.one_of(
+    st.floats(min_value=-10, max_value=10, allow_nan=False),
+    st.floats(min_value=-1e-6, max_value=1e-6, allow_nan=False),
+    st.sampled_from([0.0, -0.0, 1.0, -1.0, 0.1, 1e-300, 5e-324]),
+)
+_VEC = st.lists(_COORD, min_size=3, max_size=3).map(np.array)
+
+
+@settings(max_examples=400, deadline=None)
+@given(p=_VEC, u=_VEC, q=_VEC, v=_VEC)
+def test_common_normal_in_integers_is_the_rational_one_bit_for_bit(p, u, q, v):
+    cross = np.cross(u, v)
+    assume(np.any(cross != 0) and np.isfinite(cross).all())
+    from fractions import Fraction
+
+    U, V = [Fraction(float(x)) for x in u], [Fraction(float(x)) for x in v]
+    assume(
+        sum(x * x for x in U) * sum(x * x for x in V) != sum(x * y for x, y in zip(U, V, strict=True)) ** 2
+    )
+    for ours, ref in zip(dh._feet(p, u, q, v), _feet_rational(p, u, q, v), strict=True):
+        assert np.array_equal(ours, ref) and np.array_equal(np.signbit(ours), np.signbit(ref))
