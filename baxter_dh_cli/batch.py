@@ -38,6 +38,8 @@ class Options:
     self_check: bool = True
     command: str | None = None
     sandbox: Sandbox = Sandbox()  # what each description may read (default: on)
+    verify_dynamics: bool = False
+    gravity: tuple[float, float, float] | None = None  # in the URDF root frame; None: 0,0,-9.81
 
 
 @dataclass
@@ -54,6 +56,7 @@ class Record:
     texts: dict[str, str] = field(default_factory=dict)  # format -> text (not in the report)
     timings: dict[str, float] = field(default_factory=dict)  # stage -> seconds
     verification: dict | None = None
+    dynamics_verification: dict | None = None  # with --verify-dynamics
     found_by_search: bool = False
 
     def as_report(self) -> dict:
@@ -67,6 +70,7 @@ class Record:
             "outputs": dict(self.outputs),
             "timings": {k: round(v, 6) for k, v in self.timings.items()},
             "verification": self.verification,
+            **({"dynamics_verification": self.dynamics_verification} if self.dynamics_verification else {}),
         }
 
 
@@ -99,10 +103,14 @@ def stem(path: str) -> str:
     return Path(path).stem
 
 
-def output_name(path: str, chain_name: str | None, fmt: str) -> str:
-    """``<stem>[_<chain>].<ext>``."""
+def output_name(path: str, chain_name: str | None, fmt: str, formats: tuple[str, ...] = ()) -> str:
+    """``<stem>[_<chain>].<ext>``; ``<stem>[_<chain>]_<format>.<ext>`` where another of the
+    ``formats`` asked for writes the same suffix (rtb-matlab, rst-matlab and matlab all write .m)."""
     base = stem(path) + (f"_{chain_name}" if chain_name else "")
-    return base + export.suffix(fmt)
+    ext = export.suffix(fmt)
+    if any(other != fmt and export.suffix(other) == ext for other in formats):
+        base += "_" + fmt.replace("-", "_")  # still a MATLAB identifier
+    return base + ext
 
 
 def convert_file(path: str, options: Options, found_by_search: bool | str = False) -> list[Record]:
@@ -170,20 +178,28 @@ def _convert_chain(path, source, urdf, name, base, tip, options: Options, timing
             the_chain, model, samples=options.samples, seed=options.seed, tolerance=options.tolerance
         )
         timings["verify"] = time.perf_counter() - t
-        conv = api.Conversion(
-            source, the_chain, name if name in _preset_names(options) else None, model, report
-        )
-        from .export.to_json import verification
+        from .export.to_json import dynamics_verification, verification
 
         record.verification = verification(report)
         if not report.passed:
             verify.require(report, path)
         t = time.perf_counter()
+        dyn = _dynamics(urdf, the_chain, model, options)
+        timings["dynamics"] = time.perf_counter() - t
+        if dyn.report is not None:
+            record.dynamics_verification = dynamics_verification(dyn.report)
+            from . import dynamics
+
+            dynamics.require(dyn.report, path)
+        conv = api.Conversion(
+            source, the_chain, name if name in _preset_names(options) else None, model, report, dyn
+        )
+        t = time.perf_counter()
         for fmt in options.formats:
             record.texts[fmt] = export.render(
                 conv, fmt, command=options.command, self_check=options.self_check
             )
-            record.outputs[fmt] = output_name(path, name, fmt)
+            record.outputs[fmt] = output_name(path, name, fmt, options.formats)
         timings["render"] = time.perf_counter() - t
     except ConversionError as e:
         record.status = "verification-failed" if e.exit_code == 3 else "failed"
@@ -191,6 +207,18 @@ def _convert_chain(path, source, urdf, name, base, tip, options: Options, timing
         record.texts.clear()
         record.outputs.clear()
     return record
+
+
+def _dynamics(urdf, the_chain, model, options: Options) -> api.Dynamics:
+    """Mass properties in the DH frames (as a single convert writes them), verified if asked."""
+    dyn = api.dynamics_of(urdf, the_chain, model, options.gravity)
+    if not options.verify_dynamics:
+        return dyn
+    from . import dynamics
+
+    g = dynamics.GRAVITY if options.gravity is None else options.gravity
+    report = dynamics.check(urdf, the_chain, model, samples=options.samples, seed=options.seed, gravity=g)
+    return api.Dynamics(dyn.inertials, dyn.bodies, report, dyn.gravity)
 
 
 def _preset_names(options: Options) -> set[str]:

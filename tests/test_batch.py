@@ -165,3 +165,112 @@ def test_check_compares_scripts_number_by_number(tmp_path):
     assert not drift.differs(old, old.replace("convert x", "convert y --check"), 1e-9)  # provenance
     assert drift.differs(old, old.replace("0.27035", "0.27036"), 1e-9)
     assert drift.differs(old, old.replace("revolute", "prismatic"), 1e-9)
+
+
+def test_batch_outputs_are_what_a_single_convert_writes(tmp_path):
+    """Mass properties included: the expectation is a plain `convert FILE -o OUT` of each format."""
+    from baxter_dh_cli import load
+
+    urdf = tmp_path / "baxter.urdf"
+    urdf.write_text(load.load().urdf)
+    out = tmp_path / "out"
+    out.mkdir()
+    formats = ["json", "csv", "rtb-python", "latex"]
+    r = run("convert", str(urdf), "--out-dir", str(out), "-q", *[a for f in formats for a in ("-f", f)])
+    assert r.exit_code == 0, r.stderr
+    for fmt, suffix in zip(formats, [".json", ".csv", ".py", ".tex"], strict=True):
+        single = tmp_path / f"single{suffix}"
+        assert run("convert", str(urdf), "-f", fmt, "-o", str(single), "-q").exit_code == 0
+        batch = (out / f"baxter_left{suffix}").read_text()
+        if fmt == "json":
+            assert json.loads(batch) == json.loads(single.read_text())
+            assert all(set(j) >= {"m", "r", "I"} for j in json.loads(batch)["joints"])
+        else:  # the provenance header names the command line, which differs
+            differ = [
+                a for a, b in zip(batch.splitlines(), single.read_text().splitlines(), strict=True) if a != b
+            ]
+            assert all("command" in line for line in differ), differ
+
+
+def test_batch_verify_dynamics_and_gravity(tmp_path):
+    from baxter_dh_cli import api
+
+    out, report = tmp_path / "out", tmp_path / "report.json"
+    out.mkdir()
+    r = run(
+        "convert",
+        str(TWO_ARMS),
+        "--out-dir",
+        str(out),
+        "--all-chains",
+        "--verify-dynamics",
+        "--gravity",
+        "0,-9.81,0",
+        "--report",
+        str(report),
+        "-q",
+    )
+    assert r.exit_code == 0, r.stderr
+    records = json.loads(report.read_text())["records"]
+    assert records and all(rec["dynamics_verification"]["passed"] for rec in records)
+    assert all(rec["dynamics_verification"]["gravity"] == [0.0, -9.81, 0.0] for rec in records)
+    for rec in records:  # the same figures as a single conversion of that chain
+        conv = api.convert(
+            str(TWO_ARMS),
+            base=rec["base_link"],
+            tip=rec["tip_link"],
+            verify_dynamics=True,
+            gravity=(0.0, -9.81, 0.0),
+        )
+        assert rec["dynamics_verification"]["max_torque"] == conv.dynamics.report.max_torque
+        doc = json.loads((out / rec["outputs"]["json"]).read_text())
+        assert doc["dynamics_verification"]["max_torque"] == conv.dynamics.report.max_torque
+
+
+def test_formats_sharing_a_suffix_get_their_own_files(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    r = run(
+        "convert",
+        str(THREE_LINK),
+        "--out-dir",
+        str(out),
+        "-f",
+        "rtb-matlab",
+        "-f",
+        "rst-matlab",
+        "-f",
+        "matlab",
+        "-f",
+        "json",
+        "-q",
+    )
+    assert r.exit_code == 0, r.stderr
+    assert sorted(p.name for p in out.iterdir()) == [
+        "three_link.json",
+        "three_link_matlab.m",
+        "three_link_rst_matlab.m",
+        "three_link_rtb_matlab.m",
+    ]
+    assert "SerialLink" in (out / "three_link_rtb_matlab.m").read_text()
+    assert "rigidBodyTree" in (out / "three_link_rst_matlab.m").read_text()
+    assert "function out = " in (out / "three_link_matlab.m").read_text()
+    # Alone, a format keeps the plain name; --check finds the same names again.
+    assert (
+        run(
+            "convert",
+            str(THREE_LINK),
+            "--out-dir",
+            str(out),
+            "-f",
+            "rtb-matlab",
+            "-f",
+            "rst-matlab",
+            "-f",
+            "matlab",
+            "-f",
+            "json",
+            "--check",
+        ).exit_code
+        == 0
+    )

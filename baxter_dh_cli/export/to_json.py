@@ -60,16 +60,20 @@ def document(conv) -> dict:
     }
     dyn = getattr(conv, "dynamics", None)
     if dyn is not None and dyn.report is not None:
-        doc["dynamics_verification"] = {
-            "samples": dyn.report.samples,
-            "seed": dyn.report.seed,
-            "max_torque": dyn.report.max_torque,
-            "mean_torque": dyn.report.mean_torque,
-            "gravity": list(dyn.report.gravity),
-            "tolerance": dyn.report.tolerance,
-            "passed": dyn.report.passed,
-        }
+        doc["dynamics_verification"] = dynamics_verification(dyn.report)
     return doc
+
+
+def dynamics_verification(rep) -> dict:
+    return {
+        "samples": rep.samples,
+        "seed": rep.seed,
+        "max_torque": rep.max_torque,
+        "mean_torque": rep.mean_torque,
+        "gravity": list(rep.gravity),
+        "tolerance": rep.tolerance,
+        "passed": rep.passed,
+    }
 
 
 def verification(rep) -> dict | None:
