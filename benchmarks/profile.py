@@ -17,6 +17,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from _bytecode import compile_package
+
 STAGES = r"""
 import gc, json, sys, time, io, os, tempfile
 gc.set_threshold(20_000, 50, 100)  # as cli.main() sets it
@@ -30,6 +32,12 @@ s = t()
 from baxter_dh_cli import api, chain as chain_mod, dh, export, load, verify
 from baxter_dh_cli import cli  # the CLI module itself, as the console script imports it
 marks["import baxter_dh_cli"] = t() - s
+s = t()
+import typer.main
+group = typer.main.get_command(cli.app)
+parent = group.make_context("baxter-dh", ["convert"], resilient_parsing=True)
+group.commands["convert"].make_context("convert", ["-f", "json"], parent=parent)
+marks["options (typer)"] = t() - s
 s = t(); source = load.load(); marks["read + xacro expansion"] = t() - s
 s = t(); urdf = load.parse(source.urdf, source.label); marks["URDF check + yourdfpy parse"] = t() - s
 s = t()
@@ -42,12 +50,12 @@ s = t(); dyn = api.dynamics_of(urdf, chain, model); marks["mass properties"] = t
 conv = api.Conversion(source, chain, name, model, report, dyn)
 s = t(); text = export.render(conv, "json"); marks["render JSON"] = t() - s
 s = t()
-from rich.console import Console
+from baxter_dh_cli import messages
 from baxter_dh_cli.export import table
-console = Console(file=io.StringIO(), width=100)
-for item in table.renderables(conv):
-    console.print(item)
-marks["summary table (rich)"] = t() - s
+sys.stderr, stderr = io.StringIO(), sys.stderr
+messages.Stderr().lines(table.lines(conv))  # as into a pipe or a log: plain lines
+sys.stderr = stderr
+marks["summary (into a pipe)"] = t() - s
 s = t()
 from baxter_dh_cli import output
 with tempfile.TemporaryDirectory() as tmp:
@@ -62,6 +70,7 @@ def main(argv=None) -> int:
     parser.add_argument("--tree", type=Path, default=Path(__file__).resolve().parents[1])
     parser.add_argument("--rounds", type=int, default=7)
     args = parser.parse_args(argv)
+    compile_package(cwd=args.tree)
     runs = []
     for _ in range(args.rounds):
         out = subprocess.run(

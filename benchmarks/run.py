@@ -23,6 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from _bytecode import compile_package
+
 PY = sys.executable
 TOOL = [PY, "-m", "baxter_dh_cli"]
 _RSS = (
@@ -194,7 +196,8 @@ def main(argv=None) -> int:
     parser.add_argument("--json", metavar="FILE", help="also write the results as JSON")
     args = parser.parse_args(argv)
     rounds = max(5, args.rounds)
-    print(f"machine: {machine()}; {rounds} rounds, medians")
+    package = compile_package()
+    print(f"machine: {machine()}; {rounds} rounds, medians; measuring {package} (bytecode compiled)")
     results, missed = [], 0
     for name in args.only or list(BENCHMARKS):
         for label, ratio, target, detail in BENCHMARKS[name](rounds):
