@@ -50,10 +50,17 @@ s = t(); dyn = api.dynamics_of(urdf, chain, model); marks["mass properties"] = t
 conv = api.Conversion(source, chain, name, model, report, dyn)
 s = t(); text = export.render(conv, "json"); marks["render JSON"] = t() - s
 s = t()
-from baxter_dh_cli import messages
 from baxter_dh_cli.export import table
 sys.stderr, stderr = io.StringIO(), sys.stderr
-messages.Stderr().lines(table.lines(conv))  # as into a pipe or a log: plain lines
+try:
+    from baxter_dh_cli import messages
+except ImportError:  # a tree from before messages.py: the summary went through rich
+    from rich.console import Console
+    console = Console(stderr=True, width=100)
+    for item in table.renderables(conv):
+        console.print(item)
+else:
+    messages.Stderr().lines(table.lines(conv))  # as into a pipe or a log: plain lines
 sys.stderr = stderr
 marks["summary (into a pipe)"] = t() - s
 s = t()
