@@ -414,19 +414,26 @@ def main() -> None:
     try:
         app(prog_name="baxter-dh")
     except KeyboardInterrupt:
-        sys.stderr.write("interrupted\n")
+        _say("interrupted")
         code = 130
     except SystemExit as e:
         code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
         if not isinstance(e.code, (int, type(None))):
-            sys.stderr.write(f"{e.code}\n")
+            _say(str(e.code))
     except Exception as e:  # a bug: still one line, and a way to report it
-        sys.stderr.write(
+        _say(
             f"baxter-dh: internal error: {type(e).__name__}: {e} "
-            f"(please report it with the command and input)\n"
+            f"(please report it with the command and input)"
         )
         code = 1
     _exit(code)
+
+
+def _say(line: str) -> None:
+    """One line to stderr, if there is a stderr to say it on."""
+    from .messages import Stderr
+
+    Stderr().write(line + "\n")
 
 
 def _exit(code: int) -> None:
@@ -439,11 +446,13 @@ def _exit(code: int) -> None:
     import os
 
     try:
-        sys.stdout.flush()
+        if sys.stdout is not None:  # None: started with stdout closed
+            sys.stdout.flush()
     except (BrokenPipeError, ValueError):  # a closed pipe (| head): nothing more to say
         code = code or 0
     try:
-        sys.stderr.flush()
-    except (BrokenPipeError, ValueError):
+        if sys.stderr is not None:
+            sys.stderr.flush()
+    except (OSError, ValueError):  # messages only: the exit code says how it went
         pass
     os._exit(code)

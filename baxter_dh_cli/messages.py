@@ -29,19 +29,24 @@ def console():
 
 
 class Stderr:
-    """Lines to stderr, each styled as a whole (``style`` is a rich style) where styles show."""
+    """Lines to stderr, each styled as a whole (``style`` is a rich style) where styles show.
+
+    A stderr that is closed or gone (``2>&-``, a pipe into ``head``) loses the messages, not
+    the conversion: the result is still written and the exit code still says how it went.
+    """
 
     def __init__(self):
         self.styled = styled()
         self._console = None
+        self.gone = False
 
     def line(self, text: str, style: str | None = None) -> None:
         if self.styled:
             from rich.text import Text
 
-            self._rich().print(Text(text, style=style or ""))
+            self._print(Text(text, style=style or ""))
         else:
-            sys.stderr.write(text + "\n")
+            self.write(text + "\n")
 
     def lines(self, items) -> None:
         """``(text, style)`` pairs, as ``export.table.lines`` gives them."""
@@ -53,11 +58,25 @@ class Stderr:
         if self.styled:
             from rich.text import Text
 
-            self._rich().print(Text.assemble(("error:", "bold red"), " ", message), soft_wrap=True)
+            self._print(Text.assemble(("error:", "bold red"), " ", message), soft_wrap=True)
         else:
-            sys.stderr.write(f"error: {message}\n")
+            self.write(f"error: {message}\n")
 
-    def _rich(self):
+    def write(self, text: str) -> None:
+        """Text as it is (no style), unless stderr is gone."""
+        if self.gone:
+            return
+        try:
+            sys.stderr.write(text)
+        except (AttributeError, OSError, ValueError):  # None, broken pipe, closed
+            self.gone = True
+
+    def _print(self, renderable, **options) -> None:
+        if self.gone:
+            return
         if self._console is None:
             self._console = console()
-        return self._console
+        try:
+            self._console.print(renderable, **options)
+        except (OSError, ValueError):
+            self.gone = True

@@ -374,3 +374,29 @@ def test_force_color_styles_the_summary_and_errors():
     assert r.returncode == 1 and "\x1b[1;31merror:\x1b[0m" in r.stderr and "nose" in r.stderr
     r = _summary_run(None, "--chain", "nose")
     assert r.returncode == 1 and r.stderr.startswith("error: ") and len(r.stderr.splitlines()) == 1
+
+
+def test_a_closed_or_broken_stderr_loses_messages_not_the_result(tmp_path):
+    out = tmp_path / "left.json"
+    r = subprocess.run(
+        [sys.executable, "-m", "baxter_dh_cli", "convert", "-n", "20", "-o", str(out)],
+        stderr=subprocess.DEVNULL,
+        stdin=subprocess.DEVNULL,
+        close_fds=True,
+        pass_fds=(),
+        preexec_fn=lambda: __import__("os").close(2),
+    )
+    assert r.returncode == 0 and json.loads(out.read_text())["verification"]["passed"]
+    r = subprocess.run(
+        [sys.executable, "-m", "baxter_dh_cli", "convert", "/no/such.urdf"],
+        stderr=subprocess.DEVNULL,
+        preexec_fn=lambda: __import__("os").close(2),
+    )
+    assert r.returncode == 1  # the exit code still says it failed
+    # stderr a pipe whose reader has gone: the summary breaks off, the file is still written
+    out.unlink()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "baxter_dh_cli", "convert", "-n", "20", "-o", str(out)], stderr=subprocess.PIPE
+    )
+    proc.stderr.close()
+    assert proc.wait() == 0 and json.loads(out.read_text())["verification"]["passed"]
