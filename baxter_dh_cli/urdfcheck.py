@@ -8,7 +8,6 @@ See docs/security.md for what is refused and why.
 
 from __future__ import annotations
 
-import copy
 import math
 import re
 
@@ -385,19 +384,17 @@ def _check_tree(filename: str, root, links: dict, joints: dict) -> None:
 
 
 def kinematic_copy(root):
-    """A copy with only what the kinematics reads: links (name, inertial) and joints.
+    """The tree with only what the kinematics reads: links (name, inertial) and joints.
 
     Visuals, collisions, materials, gazebo and transmission blocks are not checked and must not
     be read by yourdfpy either (it raises bare Python errors on a geometry it does not know).
+    The tree of ``check`` is stripped in place (it is not used after this), not copied.
     """
-    from lxml import etree
-
-    robot = etree.Element("robot", name=root.get("name"))
-    for link in root.findall("link"):
-        kept = etree.SubElement(robot, "link", name=link.get("name"))
-        inertial = link.find("inertial")
-        if inertial is not None:
-            kept.append(copy.deepcopy(inertial))
-    for joint in root.findall("joint"):
-        robot.append(copy.deepcopy(joint))
-    return robot
+    for child in list(root):
+        if child.tag == "link":
+            for part in list(child):
+                if part.tag != "inertial":
+                    child.remove(part)
+        elif child.tag != "joint":
+            root.remove(child)
+    return root
