@@ -214,8 +214,10 @@ def check(text: str, filename: str = "<string>"):
         )
     _drop_default_namespace(root)
     _name(filename, root)
-    links = _check_links(filename, root)
-    joints = _check_joints(filename, root, links)
+    # One sweep over every number; the walk reads them again only to say where a bad one is.
+    read = not _numbers_sound(root)
+    links = _check_links(filename, root, read)
+    joints = _check_joints(filename, root, links, read)
     _check_mimic(filename, joints)
     _check_tree(filename, root, links, joints)
     return root
@@ -231,7 +233,61 @@ def _drop_default_namespace(root) -> None:
             elt.tag = elt.tag[len(prefix) :]
 
 
-def _check_links(filename: str, root) -> dict:
+# The numbers of a joint's optional elements, and of a link's <inertia>: one number each.
+_OPTIONAL_NUMBERS = {
+    "limit": ("lower", "upper", "effort", "velocity"),
+    "calibration": ("rising", "falling"),
+    "safety_controller": ("soft_lower_limit", "soft_upper_limit", "k_position", "k_velocity"),
+    "mimic": ("multiplier", "offset"),
+}
+_INERTIA = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+
+
+def _attrs(parent: str, child: str, *names: str) -> str:
+    return " | ".join(f"{parent}/{child}/@{name}" for name in names)
+
+
+# Every number the walk below checks, as (XPath of the attributes, count, limit). XPath sees
+# every such element where the walk reads the first: the sweep is never the more lenient.
+_NUMBERS = (
+    (_attrs("link/inertial", "origin", "xyz", "rpy"), 3, None),
+    (
+        " | ".join(
+            [_attrs("link/inertial", "inertia", *_INERTIA)]
+            + [_attrs("joint", tag, *attrs) for tag, attrs in _OPTIONAL_NUMBERS.items()]
+        ),
+        1,
+        None,
+    ),
+    (_attrs("joint", "origin", "xyz", "rpy") + " | " + _attrs("joint", "axis", "xyz"), 3, MAX_GEOMETRY),
+)
+_MASSES = "link/inertial/mass/@value"
+
+
+def _numbers_sound(root) -> bool:
+    """Whether every number the walk checks is sound (and every mass >= 0), in one sweep."""
+    isfinite = math.isfinite
+    for path, count, limit in _NUMBERS:
+        for raw in root.xpath(path):
+            try:
+                values = list(map(float, raw.split()))
+            except ValueError:
+                return False
+            if len(values) != count or not all(map(isfinite, values)):
+                return False
+            if limit is not None and max(map(abs, values)) > limit:
+                return False
+    for raw in root.xpath(_MASSES):
+        try:
+            (m,) = map(float, raw.split())
+        except ValueError:
+            return False
+        if not (isfinite(m) and m >= 0):
+            return False
+    return True
+
+
+def _check_links(filename: str, root, read: bool = True) -> dict:
     links: dict[str, object] = {}
     for link in root.findall("link"):
         name = _name(filename, link)
@@ -240,7 +296,7 @@ def _check_links(filename: str, root) -> dict:
                 f"{_where(filename, link)}: duplicate link name (first at line {links[name].sourceline})"
             )
         links[name] = link
-        inertial = link.find("inertial")
+        inertial = link.find("inertial") if read else None
         if inertial is not None:
             _check_inertial(filename, link, inertial)
     if not links:
@@ -260,11 +316,11 @@ def _check_inertial(filename: str, link, inertial) -> None:
             raise URDFError(f'{_where(filename, link)}: <mass value="{show(mass.get("value"))}">: negative')
     inertia = inertial.find("inertia")
     if inertia is not None:
-        for attr in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+        for attr in _INERTIA:
             numbers(filename, link, inertia, attr, 1, "0")
 
 
-def _check_joints(filename: str, root, links: dict) -> dict:
+def _check_joints(filename: str, root, links: dict, read: bool = True) -> dict:
     joints: dict[str, object] = {}
     for joint in root.findall("joint"):
         name = _name(filename, joint)
@@ -284,36 +340,38 @@ def _check_joints(filename: str, root, links: dict) -> dict:
                 raise URDFError(f'{where}: <{role} link="{show(elt.get("link"))}">: no such link')
         if joint.find("parent").get("link") == joint.find("child").get("link"):
             raise URDFError(f"{where}: parent and child are the same link")
-        _check_joint_numbers(filename, joint, jtype)
+        _check_joint_numbers(filename, joint, jtype, read)
     return joints
 
 
-def _check_joint_numbers(filename: str, joint, jtype: str) -> None:
-    """Every number yourdfpy reads from a joint (it would raise a bare ValueError on garbage)."""
+def _check_joint_numbers(filename: str, joint, jtype: str, read: bool = True) -> None:
+    """Every number yourdfpy reads from a joint (it would raise a bare ValueError on garbage).
+
+    ``read``: parse and check each number (to say which is bad); else they are known sound
+    (``_numbers_sound``) and only what is not a number's own soundness is checked here.
+    """
     where = _Where(filename, joint)
-    origin = joint.find("origin")
+    origin = joint.find("origin") if read else None
     if origin is not None:
         numbers(filename, joint, origin, "xyz", 3, "0 0 0", limit=MAX_GEOMETRY)
         numbers(filename, joint, origin, "rpy", 3, "0 0 0", limit=MAX_GEOMETRY)
     axis = joint.find("axis")
     if axis is not None:
-        xyz = numbers(filename, joint, axis, "xyz", 3, "1 0 0", limit=MAX_GEOMETRY)
+        if read:
+            xyz = numbers(filename, joint, axis, "xyz", 3, "1 0 0", limit=MAX_GEOMETRY)
+        else:
+            xyz = list(map(float, axis.get("xyz", "1 0 0").split()))
         moving = jtype in ("revolute", "continuous", "prismatic", "planar")
         if moving and math.fsum(v * v for v in xyz) == 0.0:
             raise URDFError(f'{where}: <axis xyz="{show(axis.get("xyz"))}">: zero vector')
-    optional = {
-        "limit": ("lower", "upper", "effort", "velocity"),
-        "calibration": ("rising", "falling"),
-        "safety_controller": ("soft_lower_limit", "soft_upper_limit", "k_position", "k_velocity"),
-        "mimic": ("multiplier", "offset"),
-    }
-    for tag, attrs in optional.items():
-        elt = joint.find(tag)
-        if elt is None:
-            continue
-        for attr in attrs:
-            if elt.get(attr) is not None:
-                numbers(filename, joint, elt, attr, 1)
+    if read:
+        for tag, attrs in _OPTIONAL_NUMBERS.items():
+            elt = joint.find(tag)
+            if elt is None:
+                continue
+            for attr in attrs:
+                if elt.get(attr) is not None:
+                    numbers(filename, joint, elt, attr, 1)
     mimic = joint.find("mimic")
     if mimic is not None and not mimic.get("joint"):
         raise URDFError(f"{where}: <mimic> has no 'joint' attribute")
