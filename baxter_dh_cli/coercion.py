@@ -43,20 +43,20 @@ def _in(value, bounds):
     return value
 
 
-def _int(value, bounds):
-    if type(value) is int:
-        return _in(value, bounds)
-    if type(value) is str and _INT.fullmatch(value):
-        return _in(int(value), bounds)
-    return _OTHER
+def _number(kind, pattern):
+    """Coercion to ``kind`` (int or float) of a value already one, or of plain decimal text."""
+
+    def coerce(value, bounds):
+        if type(value) is kind:
+            return _in(value, bounds)
+        if type(value) is str and pattern.fullmatch(value):
+            return _in(kind(value), bounds)
+        return _OTHER
+
+    return coerce
 
 
-def _float(value, bounds):
-    if type(value) is float:
-        return _in(value, bounds)
-    if type(value) is str and _FLOAT.fullmatch(value):
-        return _in(float(value), bounds)
-    return _OTHER
+_int, _float = _number(int, _INT), _number(float, _FLOAT)
 
 
 _KINDS = {str: _str, int: _int, float: _float, bool: _bool, list[str]: _strings}

@@ -230,21 +230,9 @@ def test_batch_verify_dynamics_and_gravity(tmp_path):
 def test_formats_sharing_a_suffix_get_their_own_files(tmp_path):
     out = tmp_path / "out"
     out.mkdir()
-    r = run(
-        "convert",
-        str(THREE_LINK),
-        "--out-dir",
-        str(out),
-        "-f",
-        "rtb-matlab",
-        "-f",
-        "rst-matlab",
-        "-f",
-        "matlab",
-        "-f",
-        "json",
-        "-q",
-    )
+    args = ["convert", str(THREE_LINK), "--out-dir", str(out), "-q"]
+    formats = [a for f in ("rtb-matlab", "rst-matlab", "matlab", "json") for a in ("-f", f)]
+    r = run(*args, *formats)
     assert r.exit_code == 0, r.stderr
     assert sorted(p.name for p in out.iterdir()) == [
         "three_link.json",
@@ -255,22 +243,8 @@ def test_formats_sharing_a_suffix_get_their_own_files(tmp_path):
     assert "SerialLink" in (out / "three_link_rtb_matlab.m").read_text()
     assert "rigidBodyTree" in (out / "three_link_rst_matlab.m").read_text()
     assert "function out = " in (out / "three_link_matlab.m").read_text()
-    # Alone, a format keeps the plain name; --check finds the same names again.
-    assert (
-        run(
-            "convert",
-            str(THREE_LINK),
-            "--out-dir",
-            str(out),
-            "-f",
-            "rtb-matlab",
-            "-f",
-            "rst-matlab",
-            "-f",
-            "matlab",
-            "-f",
-            "json",
-            "--check",
-        ).exit_code
-        == 0
-    )
+    assert run(*args, *formats, "--check").exit_code == 0  # --check finds the same names again
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    assert run("convert", str(THREE_LINK), "--out-dir", str(alone), "-f", "matlab", "-q").exit_code == 0
+    assert [p.name for p in alone.iterdir()] == ["three_link.m"]  # alone, a format keeps the plain name
