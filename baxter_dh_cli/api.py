@@ -80,9 +80,7 @@ def convert(
 
     ``sandbox`` (a ``sandbox.Sandbox``) is what the description may read; default: on.
     """
-    load.prepare_parser()
-    source = load.load(input, args, package_paths, stdin_text=stdin_text, sandbox=sandbox)
-    urdf = load.parse(source.urdf, source.label)
+    source, urdf = load.load_and_parse(input, args, package_paths, stdin_text=stdin_text, sandbox=sandbox)
     try:
         name, b, t = select_chain(urdf, chain, base, tip)
         the_chain = chain_mod.extract(urdf, b, t)

@@ -12,7 +12,7 @@ import sys
 import typer
 
 from . import __version__, coercion
-from .options import AllowEnv, AllowPaths, NoSandbox, PackagePaths, XacroArgs
+from .options import AllowEnv, AllowPaths, BaseLink, ChainName, NoSandbox, PackagePaths, TipLink, XacroArgs
 
 app = typer.Typer(
     name="baxter-dh",
@@ -50,13 +50,6 @@ def _main(
     """Exact Denavit-Hartenberg tables from URDF/xacro."""
 
 
-def _stderr():
-    """A rich console on stderr, for the tables of batch and compare."""
-    from .messages import console
-
-    return console()
-
-
 def _fail(message: str, code: int) -> typer.Exit:
     from .messages import Stderr
 
@@ -66,6 +59,12 @@ def _fail(message: str, code: int) -> typer.Exit:
 
 def _usage(message: str) -> typer.Exit:
     return _fail(message, 2)
+
+
+def check_convention(convention: str) -> None:
+    """Usage error unless standard or modified (checked before any file is read)."""
+    if convention not in ("standard", "modified"):
+        raise _usage(f"--convention {convention}: use standard or modified")
 
 
 def parse_xacro_args(values: list[str]) -> dict[str, str]:
@@ -135,11 +134,9 @@ def convert(
     allow_path: AllowPaths = (),
     allow_env: AllowEnv = (),
     no_sandbox: NoSandbox = False,
-    chain: str | None = typer.Option(
-        None, "--chain", help="A named chain of a known robot (Baxter: left, right, head)."
-    ),
-    base: str | None = typer.Option(None, "--base", help="Base link of the chain (default: the root)."),
-    tip: str | None = typer.Option(None, "--tip", help="Tip link of the chain."),
+    chain: ChainName = None,
+    base: BaseLink = None,
+    tip: TipLink = None,
     convention: str = typer.Option(
         "standard",
         "--convention",
@@ -207,8 +204,7 @@ def convert(
     --no-sandbox widen it (docs/security.md).
     """
     xargs = parse_xacro_args(arg)
-    if convention not in ("standard", "modified"):
-        raise _usage(f"--convention {convention}: use standard or modified")
+    check_convention(convention)
     g = _parse_gravity(gravity)
     policy = sandbox_policy(allow_path, allow_env, no_sandbox)
     if out_dir is not None:
@@ -236,8 +232,9 @@ def convert(
             gravity=g,
         )
         from .batchcli import run_batch
+        from .messages import console
 
-        raise typer.Exit(run_batch(inputs or [], out_dir, options, report, jobs, check, quiet, _stderr()))
+        raise typer.Exit(run_batch(inputs or [], out_dir, options, report, jobs, check, quiet, console()))
     for flag, used in (
         ("--all-chains", all_chains),
         ("--report", report),
@@ -433,7 +430,7 @@ def _say(line: str) -> None:
     """One line to stderr, if there is a stderr to say it on."""
     from .messages import Stderr
 
-    Stderr().write(line + "\n")
+    Stderr().line(line)
 
 
 def _exit(code: int) -> None:

@@ -209,9 +209,7 @@ def setup(
     """Load the description and extract the chain (the same selection rules as ``convert``)."""
     from . import api, load
 
-    load.prepare_parser()
-    source = load.load(input, args, package_paths, stdin_text=stdin_text, sandbox=sandbox)
-    urdf = load.parse(source.urdf, source.label)
+    source, urdf = load.load_and_parse(input, args, package_paths, stdin_text=stdin_text, sandbox=sandbox)
     name, b, t = api.select_chain(urdf, chain, base, tip)
     the_chain = chain_mod.extract(urdf, b, t)
     side = references.side_of(name, the_chain.base_link, the_chain.tip_link)

@@ -10,7 +10,7 @@ import sys
 
 import typer
 
-from .options import AllowEnv, AllowPaths, NoSandbox, PackagePaths, XacroArgs
+from .options import AllowEnv, AllowPaths, BaseLink, ChainName, NoSandbox, PackagePaths, TipLink, XacroArgs
 
 INPUT_HELP = "A .urdf or xacro file, - for stdin; none: the bundled Baxter."
 DH_HELP = (
@@ -43,7 +43,7 @@ def _setup(cli, cmp, input, xargs, package_path, chain, base, tip, convention, p
 
 
 def _fail(cli, error):
-    # The message is text, not rich markup: "[plot]" must print as is.
+    """A ConversionError as one line on stderr, with its exit code."""
     return cli._fail(str(error), error.exit_code)
 
 
@@ -58,9 +58,9 @@ def compare(
     allow_path: AllowPaths = (),
     allow_env: AllowEnv = (),
     no_sandbox: NoSandbox = False,
-    chain: str | None = typer.Option(None, "--chain", help="A named chain (Baxter: left, right, head)."),
-    base: str | None = typer.Option(None, "--base", help="Base link of the chain."),
-    tip: str | None = typer.Option(None, "--tip", help="Tip link of the chain."),
+    chain: ChainName = None,
+    base: BaseLink = None,
+    tip: TipLink = None,
     dh_table: str | None = typer.Option(None, "--dh", help=DH_HELP, metavar="TABLE"),
     convention: str = typer.Option(
         "standard", "--convention", "-c", help="Convention of a CSV table (JSON and built-ins carry theirs)."
@@ -118,8 +118,7 @@ def compare(
     xargs = cli.parse_xacro_args(arg)
     if fmt not in ("table", "json"):
         raise cli._usage(f"-f {fmt}: compare prints table or json")
-    if convention not in ("standard", "modified"):
-        raise cli._usage(f"--convention {convention}: use standard or modified")
+    cli.check_convention(convention)
     if output is not None:
         fmt = "json"
     policy = cli.sandbox_policy(allow_path, allow_env, no_sandbox)
@@ -148,13 +147,15 @@ def compare(
             s, dh_table, convention=convention, q=q, configurations_info=info, measured=measured, frame=frame
         )
         if not quiet:
-            _print_table(cli._stderr(), result)
+            from .messages import console
+
+            _print_table(console(), result)
         if plot_path is not None:
             from . import plot
 
             plot.trajectory(result, plot_path)
             if not quiet:
-                cli._stderr().print(f"wrote {plot_path}", markup=False)
+                cli._say(f"wrote {plot_path}")
         if fmt == "json":
             import json
 
@@ -219,9 +220,9 @@ def plot(
     allow_path: AllowPaths = (),
     allow_env: AllowEnv = (),
     no_sandbox: NoSandbox = False,
-    chain: str | None = typer.Option(None, "--chain", help="A named chain (Baxter: left, right, head)."),
-    base: str | None = typer.Option(None, "--base", help="Base link of the chain."),
-    tip: str | None = typer.Option(None, "--tip", help="Tip link of the chain."),
+    chain: ChainName = None,
+    base: BaseLink = None,
+    tip: TipLink = None,
     convention: str = typer.Option("standard", "--convention", "-c", help="standard or modified DH frames."),
     dh_table: str | None = typer.Option(
         None,
@@ -247,8 +248,7 @@ def plot(
     """
     cli = _cli()
     xargs = cli.parse_xacro_args(arg)
-    if convention not in ("standard", "modified"):
-        raise cli._usage(f"--convention {convention}: use standard or modified")
+    cli.check_convention(convention)
     policy = cli.sandbox_policy(allow_path, allow_env, no_sandbox)
     from .errors import ConversionError
 
@@ -279,6 +279,6 @@ def plot(
             ch, model, q_all, output, title=the_title, placement=placement, model_label=label, q_model=q_model
         )
         if not quiet:
-            cli._stderr().print(f"wrote {output}", markup=False)
+            cli._say(f"wrote {output}")
     except ConversionError as e:
         raise _fail(cli, e) from None

@@ -8,9 +8,7 @@ from . import load, presets
 
 def chains(path=None, args=None, package_paths=(), *, stdin_text=None, sandbox=None) -> dict:
     """Candidate chains (root -> leaf, moving joints) and named chains, as plain data."""
-    load.prepare_parser()
-    source = load.load(path, args, package_paths, stdin_text=stdin_text, sandbox=sandbox)
-    urdf = load.parse(source.urdf, source.label)
+    source, urdf = load.load_and_parse(path, args, package_paths, stdin_text=stdin_text, sandbox=sandbox)
     tree = chain_mod.Tree(urdf)
     links = tree.links
     named = []

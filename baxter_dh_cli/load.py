@@ -33,6 +33,7 @@ __all__ = [
     "expand",
     "expand_text",
     "load",
+    "load_and_parse",
     "looks_like_xacro",
     "parse",
     "read_bytes",
@@ -166,6 +167,20 @@ def parse(text: str, filename: str = "<string>"):
         return yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
     except Exception as e:  # our check should have caught it; never show a traceback
         raise URDFError(f"{filename}: yourdfpy could not read the URDF: {e}") from None
+
+
+def load_and_parse(
+    path: str | os.PathLike | None = None,
+    args: dict[str, str] | None = None,
+    package_paths=(),
+    *,
+    stdin_text: str | None = None,
+    sandbox: Sandbox | None = None,
+):
+    """``load`` then ``parse`` (yourdfpy imported first, see ``prepare_parser``): (Source, URDF)."""
+    prepare_parser()
+    source = load(path, args, package_paths, stdin_text=stdin_text, sandbox=sandbox)
+    return source, parse(source.urdf, source.label)
 
 
 def stdin_text() -> str:

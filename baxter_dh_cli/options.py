@@ -1,4 +1,5 @@
-"""Options every command that reads a description shares: xacro arguments, packages, sandbox.
+"""Options every command that reads a description shares: xacro arguments, packages, sandbox,
+and the chain (a named one, or base and tip links).
 
 Declared once as ``Annotated`` types, so ``convert``, ``chains``, ``compare`` and ``plot`` take
 them with the same names, letters and help. Only typer is imported here (start-up stays light).
@@ -33,3 +34,8 @@ PackagePaths = Annotated[
 AllowPaths = Annotated[list[str], typer.Option("--allow-path", help=ALLOW_PATH_HELP, metavar="DIR")]
 AllowEnv = Annotated[list[str], typer.Option("--allow-env", help=ALLOW_ENV_HELP, metavar="NAME")]
 NoSandbox = Annotated[bool, typer.Option("--no-sandbox", help=NO_SANDBOX_HELP)]
+ChainName = Annotated[
+    str | None, typer.Option("--chain", help="A named chain of a known robot (Baxter: left, right, head).")
+]
+BaseLink = Annotated[str | None, typer.Option("--base", help="Base link of the chain (default: the root).")]
+TipLink = Annotated[str | None, typer.Option("--tip", help="Tip link of the chain.")]

@@ -137,15 +137,15 @@ def from_csv(
         if cell["type"] not in TYPES:
             raise InputError(f"{label}:{lineno}: type must be revolute or prismatic, not {cell['type']!r}")
         values = {
-            k: _cell(cell[k], f"{label}:{lineno}: column '{k}'")
+            k: number_cell(cell[k], f"{label}:{lineno}: column '{k}'")
             for k in ("theta", "d", "a", "alpha", "offset")
         }
         lo, hi = cell.get("qlim_lower", ""), cell.get("qlim_upper", "")
         qlim = None
         if lo or hi:
             qlim = (
-                _cell(lo, f"{label}:{lineno}: column 'qlim_lower'"),
-                _cell(hi, f"{label}:{lineno}: column 'qlim_upper'"),
+                number_cell(lo, f"{label}:{lineno}: column 'qlim_lower'"),
+                number_cell(hi, f"{label}:{lineno}: column 'qlim_upper'"),
             )
         if not cell["joint"]:
             raise InputError(f"{label}:{lineno}: empty joint name")
@@ -153,8 +153,10 @@ def from_csv(
         if cell.get("mimic_joint"):
             mimic = Mimic(
                 cell["mimic_joint"],
-                _cell(cell.get("mimic_multiplier") or "1", f"{label}:{lineno}: column 'mimic_multiplier'"),
-                _cell(cell.get("mimic_offset") or "0", f"{label}:{lineno}: column 'mimic_offset'"),
+                number_cell(
+                    cell.get("mimic_multiplier") or "1", f"{label}:{lineno}: column 'mimic_multiplier'"
+                ),
+                number_cell(cell.get("mimic_offset") or "0", f"{label}:{lineno}: column 'mimic_offset'"),
             )
         elif like is not None and "mimic_joint" not in header:
             # an older CSV without mimic columns: the URDF model's row of the same name has it
@@ -185,7 +187,8 @@ def _number(value, where: str) -> float:
     return float(value)
 
 
-def _cell(text: str, where: str) -> float:
+def number_cell(text: str, where: str) -> float:
+    """A CSV cell as a finite number; InputError naming ``where`` if it is not one."""
     try:
         value = float(text)
     except ValueError:

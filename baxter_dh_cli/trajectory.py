@@ -30,6 +30,7 @@ import numpy as np
 from . import transforms as tf
 from . import verify
 from .errors import InputError
+from .tables import number_cell
 
 JOINT_ORDER = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
 # Baxter's own tuck / untuck targets (tuck_arms.py), rad, in JOINT_ORDER.
@@ -228,14 +229,7 @@ def _values(path, rows, columns: dict[str, tuple[int, float]], order) -> np.ndar
     for r, (line, cells) in enumerate(rows):
         for c, key in enumerate(order):
             col, factor = columns[key]
-            text = cells[col].strip()
-            try:
-                value = float(text)
-            except ValueError:
-                raise InputError(f"{path}:{line}: {key}: {text!r} is not a number") from None
-            if not math.isfinite(value):
-                raise InputError(f"{path}:{line}: {key}: {text!r} is not a finite number")
-            out[r, c] = value * factor
+            out[r, c] = number_cell(cells[col].strip(), f"{path}:{line}: {key}") * factor
     return out
 
 

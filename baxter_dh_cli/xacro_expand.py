@@ -139,25 +139,24 @@ def _element(node) -> str:
     return f"<{node.tagName}>"
 
 
-def _caused_by(exc, kind) -> bool:
+def _cause(exc, kind):
+    """The first exception of ``kind`` in ``exc``'s chain (xacro's ``.exc``, causes, contexts)."""
     seen = 0
     while exc is not None and seen < 1000:
         if isinstance(exc, kind):
-            return True
-        exc = getattr(exc, "exc", None) or exc.__cause__ or exc.__context__
-        seen += 1
-    return False
-
-
-def _conversion_error(exc) -> Exception | None:
-    """The ConversionError xacro wrapped (it re-raises errors of substitutions as its own)."""
-    seen = 0
-    while exc is not None and seen < 1000:
-        if isinstance(exc, ConversionError):
             return exc
         exc = getattr(exc, "exc", None) or exc.__cause__ or exc.__context__
         seen += 1
     return None
+
+
+def _caused_by(exc, kind) -> bool:
+    return _cause(exc, kind) is not None
+
+
+def _conversion_error(exc) -> Exception | None:
+    """The ConversionError xacro wrapped (it re-raises errors of substitutions as its own)."""
+    return _cause(exc, ConversionError)
 
 
 def _macro_hint(xacro_module) -> str:

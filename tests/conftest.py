@@ -34,3 +34,14 @@ def upstream():
     if not UPSTREAM_XACRO.is_file():
         pytest.skip(f"upstream Baxter description not found at {UPSTREAM}: shared/ is not beside the repo")
     return UPSTREAM
+
+
+@pytest.fixture(scope="session")
+def rtb():
+    """roboticstoolbox-python (and spatialmath), a test dependency: a clear failure if missing."""
+    try:
+        import roboticstoolbox
+        import spatialmath  # noqa: F401
+    except ImportError as e:
+        pytest.fail(f"roboticstoolbox-python is not importable ({e}): pip install roboticstoolbox-python")
+    return roboticstoolbox

@@ -210,15 +210,6 @@ def test_paper_literal_misses_the_torso_to_mount_translation(side, left, right):
     assert np.linalg.norm(MOUNT_XYZ[side]) * 1e3 == pytest.approx(250.8, abs=0.1)
 
 
-@pytest.fixture(scope="module")
-def rtb():
-    try:
-        import roboticstoolbox
-    except ImportError as e:
-        pytest.fail(f"roboticstoolbox-python is not importable ({e}): pip install roboticstoolbox-python")
-    return roboticstoolbox
-
-
 @pytest.mark.parametrize("side", ["left", "right"])
 def test_rtb_reference_is_the_toolbox_model(side, rtb, left, right):
     s = left if side == "left" else right

@@ -38,16 +38,6 @@ N_Q = 8
 COMMAND = "baxter-dh convert -f rtb-python"
 
 
-@pytest.fixture(scope="module")
-def rtb():
-    try:
-        import roboticstoolbox
-        import spatialmath  # noqa: F401
-    except ImportError as e:
-        pytest.fail(f"roboticstoolbox-python is not importable ({e}): pip install roboticstoolbox-python")
-    return roboticstoolbox
-
-
 def load_module(path: Path, name: str):
     """Import a generated script from its file, as ``import model`` would."""
     spec = importlib.util.spec_from_file_location(name, path)

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from paths import FIXTURES
+from test_cli import dh_fk_from_json as dh_fk
 from typer.testing import CliRunner
 
 from baxter_dh_cli import load
@@ -486,26 +487,6 @@ def urdf_fk(text: str, tip: str, q: dict) -> np.ndarray:
         pose = t @ m @ pose
         link = j.find(f"{ns}parent").get("link")
     return pose
-
-
-def dh_fk(doc: dict, q) -> np.ndarray:
-    pose = np.array(doc["base"])
-    for row, qi in zip(doc["joints"], q, strict=True):
-        theta, d = row["theta"], row["d"]
-        if row["type"] == "revolute":
-            theta += qi + row["offset"]
-        else:
-            d += qi + row["offset"]
-        ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(row["alpha"]), np.sin(row["alpha"])
-        pose = pose @ np.array(
-            [
-                [ct, -st * ca, st * sa, row["a"] * ct],
-                [st, ct * ca, -ct * sa, row["a"] * st],
-                [0, sa, ca, d],
-                [0, 0, 0, 1],
-            ]
-        )
-    return pose @ np.array(doc["tool"])
 
 
 @pytest.mark.parametrize("kind", list(REAL_WORLD))

@@ -7,10 +7,16 @@ import shlex
 import sys
 
 from .. import __version__
+from ..errors import DHError
 
 # Human-readable outputs (tables, Markdown, LaTeX) round lengths to this (m); exact values
 # are in the JSON, CSV and scripts.
 DISPLAY_LENGTH = 1e-9
+# One DH link as the exporters' comments spell it.
+FORMULA = {
+    "standard": "Rz(theta) Tz(d) Tx(a) Rx(alpha)",
+    "modified": "Rx(alpha) Tx(a) Rz(theta) Tz(d)",
+}
 _NICE = {0: "0", 1: "π/2", -1: "-π/2", 2: "π", -2: "π"}
 
 
@@ -99,3 +105,14 @@ def matrix_rows(t, digits: int = 6) -> list[str]:
     cells = [[length(v, digits) for v in row] for row in t]
     width = max(len(c) for row in cells for c in row)
     return ["  ".join(c.rjust(width) for c in row) for row in cells]
+
+
+def refuse_mimic(model, fmt: str) -> None:
+    """One-line DHError for a mimic row: the MATLAB toolboxes give every joint its own variable."""
+    for row in model.rows:
+        if row.mimic is not None:
+            raise DHError(
+                f"{fmt}: joint '{row.joint}' mimics '{row.mimic.joint}' "
+                f"(q = {row.mimic.multiplier:g}*q[{row.mimic.joint}] + {row.mimic.offset:g}), a coupling "
+                f"the toolbox cannot express; export a chain without it (--base/--tip) or use -f matlab/json"
+            )

@@ -28,10 +28,6 @@ _SPECIAL = {
     "~": r"\textasciitilde{}",
     "^": r"\textasciicircum{}",
 }
-FORMULA = {
-    "standard": "Rz(theta) Tz(d) Tx(a) Rx(alpha)",
-    "modified": "Rx(alpha) Tx(a) Rz(theta) Tz(d)",
-}
 HEADER = (
     r"$i$",
     "joint",
@@ -104,7 +100,7 @@ def cells(row, i: int) -> tuple[str, ...]:
 def render(conv, command: str | None = None) -> str:
     model = conv.model
     lines = [f"% {key}: {comment(value)}" for key, value in common.provenance(conv, command)]
-    link = FORMULA[model.convention]
+    link = common.FORMULA[model.convention]
     lines += [
         f"% {model.convention} DH, link i = {link}; FK = base * A_1(q_1) ... A_n(q_n) * tool",
         "% needs \\usepackage{booktabs}",

@@ -36,10 +36,6 @@ _LINK = {
         "     0, 0, 0, 1];",
     ],
 }
-_FORMULA = {
-    "standard": "Rz(theta) Tz(d) Tx(a) Rx(alpha)",
-    "modified": "Rx(alpha) Tx(a) Rz(theta) Tz(d)",
-}
 
 
 def function_name(conv) -> str:
@@ -167,7 +163,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
     lines += [f"%   {k}: {comment(v)}" for k, v in common.provenance(conv, command)]
     lines += [
         "%",
-        f"%   T = base * A1(q1) * ... * A{n}(q{n}) * tool, link i = {_FORMULA[model.convention]};",
+        f"%   T = base * A1(q1) * ... * A{n}(q{n}) * tool, link i = {common.FORMULA[model.convention]};",
         "%   revolute: theta_i = theta + q_i + offset; prismatic: d_i = d + q_i + offset.",
     ]
     if dyn is not None:
@@ -304,7 +300,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
         "",
         "",
         "function A = dh_link(theta, d, a, alpha)",
-        f"% One {model.convention} DH link: {_FORMULA[model.convention]}.",
+        f"% One {model.convention} DH link: {common.FORMULA[model.convention]}.",
         "ct = cos(theta);",
         "st = sin(theta);",
         "ca = cos(alpha);",

@@ -35,6 +35,7 @@ import math
 import numpy as np
 
 from .. import inertia
+from . import common
 from .common import exact
 from .names import comment, identifier, string_literal
 from .rtb_matlab import (
@@ -46,7 +47,6 @@ from .rtb_matlab import (
     header,
     matrix,
     number,
-    refuse_mimic,
     self_check_data,
     self_check_loop,
     torque_check_data,
@@ -170,7 +170,7 @@ def _body(lines, body, joint, jtype, parent, transform, limits=None, mass=None) 
 
 def render(conv, command: str | None = None, self_check: bool = True) -> str:
     model = conv.model
-    refuse_mimic(model, "rst-matlab")
+    common.refuse_mimic(model, "rst-matlab")
     n = len(model.rows)
     bodies: set[str] = set()
     joints: set[str] = set()

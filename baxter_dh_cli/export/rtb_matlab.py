@@ -37,7 +37,6 @@ import math
 
 import numpy as np
 
-from ..errors import DHError
 from . import common, samples
 from .common import exact
 from .names import comment, identifier, string_literal
@@ -49,10 +48,6 @@ TORQUE_CHECK_VARIABLES = ["selfcheck_qd", "selfcheck_qdd", "selfcheck_tau"]
 SHIFT = "rne_shift"  # what rne's q needs added where prismatic rows have offsets
 # Motor parameters that make rne's G^2*Jm*qdd and friction terms zero: rigid-body torques only.
 MOTOR = "'Jm', 0, 'G', 1, 'B', 0, 'Tc', [0, 0]"
-FORMULA = {
-    "standard": "Rz(theta) Tz(d) Tx(a) Rx(alpha)",
-    "modified": "Rx(alpha) Tx(a) Rz(theta) Tz(d)",
-}
 # Multiples of pi that MATLAB spells exactly: k*pi/m evaluates to the same double as Python's
 # k * math.pi / m (the same IEEE operations in the same order), so the text stays exact.
 _PI_FRACTIONS = [(k, m) for m in (1, 2, 3, 4, 6, 12) for k in range(-12, 13) if k and math.gcd(k, m) == 1]
@@ -110,17 +105,6 @@ def dynamics_comment(conv) -> list[str]:
         names = ", ".join(comment(n) for n in dyn.bodies.massless)
         lines.append(f"% massless links (no <inertial>): {names}")
     return lines
-
-
-def refuse_mimic(model, fmt: str) -> None:
-    """One-line DHError for a mimic row: these toolboxes give every joint its own variable."""
-    for row in model.rows:
-        if row.mimic is not None:
-            raise DHError(
-                f"{fmt}: joint '{row.joint}' mimics '{row.mimic.joint}' "
-                f"(q = {row.mimic.multiplier:g}*q[{row.mimic.joint}] + {row.mimic.offset:g}), a coupling "
-                f"the toolbox cannot express; export a chain without it (--base/--tip) or use -f matlab/json"
-            )
 
 
 def header(conv, command: str | None, title: str) -> list[str]:
@@ -202,7 +186,7 @@ def torque_check_loop(tau_expression: str, what: str) -> list[str]:
 
 def render(conv, command: str | None = None, self_check: bool = True) -> str:
     model = conv.model
-    refuse_mimic(model, "rtb-matlab")
+    common.refuse_mimic(model, "rtb-matlab")
     n = len(model.rows)
     robot_name = identifier(model.robot, "matlab")
     chain = f"{model.base_link} -> {model.tip_link}" + (f" ({conv.chain_name})" if conv.chain_name else "")
@@ -215,7 +199,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
     lines += [
         "%",
         f"% Defines {VARIABLE}, a SerialLink of {n} generic Link objects ({model.convention} DH):",
-        f"%   link i = {FORMULA[model.convention]}; theta = q + offset (revolute), d = q + offset"
+        f"%   link i = {common.FORMULA[model.convention]}; theta = q + offset (revolute), d = q + offset"
         " (prismatic);",
         f"%   {VARIABLE}.fkine(q) = base * A1(q1) * ... * A{n}(q{n}) * tool, the pose of"
         f" {comment(model.tip_link)} in {comment(model.base_link)}.",

@@ -60,10 +60,6 @@ _PYTHON_RNE_CLASS = [
     "    def rne(self, q, qd=None, qdd=None, gravity=None, fext=None, base_wrench=False):",
     "        return self.rne_python(q, qd, qdd, gravity=gravity, fext=fext, base_wrench=base_wrench)",
 ]
-_FORMULA = {
-    "standard": "Rz(theta) Tz(d) Tx(a) Rx(alpha)",
-    "modified": "Rx(alpha) Tx(a) Rz(theta) Tz(d)",
-}
 
 
 def robot_name(conv) -> str:
@@ -169,7 +165,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
         "",
         "q = the URDF's joint values (same order, sign and zero), metres and radians:",
         "    " + ", ".join(f"q{i} {comment(r.joint)}" for i, r in enumerate(model.rows, start=1)),
-        f"fkine(q) = base * A1(q1) * ... * A{n}(q{n}) * tool, link i = {_FORMULA[model.convention]};",
+        f"fkine(q) = base * A1(q1) * ... * A{n}(q{n}) * tool, link i = {common.FORMULA[model.convention]};",
         "revolute: theta_i = q_i + offset; prismatic: d_i = q_i + offset.",
     ]
     if dyn is not None:
