@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 from . import chain as chain_mod
@@ -39,6 +40,15 @@ def dynamics_of(urdf, chain, model, gravity=None) -> Dynamics:
     found = inertia.bodies(urdf, chain)
     g = dynamics.gravity_in_base(urdf, chain, dynamics.GRAVITY if gravity is None else gravity)
     return Dynamics(inertia.in_dh_frames(chain, model, found), found, None, tuple(float(v) for v in g))
+
+
+@contextlib.contextmanager
+def naming(label: str):
+    """Chain and DH errors name the file, as every other error does."""
+    try:
+        yield
+    except (ChainError, DHError) as e:
+        raise type(e)(f"{label}: {e}") from None
 
 
 def select_chain(urdf, chain_name=None, base=None, tip=None):
@@ -81,12 +91,10 @@ def convert(
     ``sandbox`` (a ``sandbox.Sandbox``) is what the description may read; default: on.
     """
     source, urdf = load.load_and_parse(input, args, package_paths, stdin_text=stdin_text, sandbox=sandbox)
-    try:
+    with naming(source.label):
         name, b, t = select_chain(urdf, chain, base, tip)
         the_chain = chain_mod.extract(urdf, b, t)
         model = dh.solve(the_chain, convention)
-    except (ChainError, DHError) as e:  # name the file, as every other error does
-        raise type(e)(f"{source.label}: {e}") from None
     report = None
     if verify_model:
         report = verify.check(the_chain, model, samples=samples, seed=seed, tolerance=tolerance)

@@ -210,10 +210,12 @@ def setup(
     from . import api, load
 
     source, urdf = load.load_and_parse(input, args, package_paths, stdin_text=stdin_text, sandbox=sandbox)
-    name, b, t = api.select_chain(urdf, chain, base, tip)
-    the_chain = chain_mod.extract(urdf, b, t)
+    with api.naming(source.label):
+        name, b, t = api.select_chain(urdf, chain, base, tip)
+        the_chain = chain_mod.extract(urdf, b, t)
+        derived = dh.solve(the_chain, convention)
     side = references.side_of(name, the_chain.base_link, the_chain.tip_link)
-    return Setup(source, urdf, the_chain, name, side, dh.solve(the_chain, convention))
+    return Setup(source, urdf, the_chain, name, side, derived)
 
 
 def configurations(s: Setup, kind: str = "random", samples: int = 1000, seed: int = 0, steps: int = 50):

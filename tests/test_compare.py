@@ -467,3 +467,18 @@ def test_cli_trajectory_file(tmp_path):
     doc = json.loads(r.stdout)
     assert doc["samples"] == 2 and doc["configurations"] == {"kind": "file", "path": str(f)}
     assert doc["worst"]["variables"][0] == "left_s0"
+
+
+@pytest.mark.parametrize("command", ["compare", "plot"])
+def test_chain_errors_name_the_file_as_convert_does(command, tmp_path):
+    from typer.testing import CliRunner
+
+    from baxter_dh_cli.cli import app
+
+    extra = ["-o", str(tmp_path / "p.png")] if command == "plot" else []
+    for args in (["--chain", "nose"], ["--tip", "nowhere"]):
+        ours = CliRunner().invoke(app, [command, *args, *extra])
+        convert = CliRunner().invoke(app, ["convert", *args])
+        assert ours.exit_code == convert.exit_code == 1
+        assert ours.stderr == convert.stderr and ours.stderr.startswith("error: bundled:baxter: ")
+    assert not (tmp_path / "p.png").exists()
