@@ -5,7 +5,8 @@ verification, dynamics, rendering, writing.
     python benchmarks/profile.py --tree OTHER    # another checkout (e.g. an older commit)
 
 Each round runs in a fresh interpreter (so imports are measured cold, as the CLI meets them)
-with the stages timed by perf_counter. Prints milliseconds per stage.
+with the stages timed by perf_counter. Prints milliseconds per stage, and the tool's share of
+the dependencies' import time beside its target (under a sixth); exits 1 where it is missed.
 """
 
 from __future__ import annotations
@@ -95,8 +96,12 @@ def main(argv=None) -> int:
         print(f"  {stage:34s} {ms:8.1f}")
     print(f"  {'dependencies, imported':34s} {total_deps:8.1f}")
     share = total_ours / total_deps
-    print(f"  {'the tool, imports and work':34s} {total_ours:8.1f}  ({share:.2f} of the dependencies)")
-    return 0
+    ok = share < 1 / 6  # issue 6: the tool's own work costs less than a sixth of its imports
+    print(
+        f"{'ok  ' if ok else 'MISS'}{'the tool, imports and work':34s} {total_ours:8.1f}  "
+        f"({share:.2f} of the dependencies; target < 1/6)"
+    )
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

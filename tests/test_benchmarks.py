@@ -33,7 +33,10 @@ def test_profile_times_every_stage():
     r = subprocess.run(
         [sys.executable, "benchmarks/profile.py", "--rounds", "1"], cwd=REPO, capture_output=True, text=True
     )
-    assert r.returncode == 0, r.stderr
+    assert r.returncode in (0, 1), r.stderr  # 1: the share missed on this machine, still a report
     for stage in ("import yourdfpy", "options (typer)", "read + xacro expansion", "verification", "write"):
         assert stage in r.stdout
-    assert "of the dependencies" in r.stdout.splitlines()[-1]
+    last = r.stdout.splitlines()[-1]
+    assert "of the dependencies; target < 1/6" in last and last.startswith(
+        "ok" if r.returncode == 0 else "MISS"
+    )

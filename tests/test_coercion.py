@@ -133,6 +133,7 @@ def test_ordinary_values_never_reach_pydantic(command, name, value, expected):
 
 _MODULES = """
 import json, sys
+HEAVY = {"numpy", "yourdfpy", "trimesh", "scipy", "xacro", "lxml"}
 from baxter_dh_cli import cli
 try:
     cli.app(sys.argv[1:], prog_name="baxter-dh")
@@ -143,6 +144,7 @@ print(json.dumps({
     "pydantic": sorted(m for m in sys.modules if m.split(".")[0] == "pydantic"),
     "rich.console": "rich.console" in sys.modules,
     "yaml": type(yaml).__name__ if yaml is not None else None,
+    "heavy": sorted({m.split(".")[0] for m in sys.modules} & HEAVY),
 }))
 """
 
@@ -157,7 +159,11 @@ def test_convert_into_a_pipe_imports_no_pydantic_no_rich_console_no_yaml(tmp_pat
         check=True,
     )
     seen = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert seen == {"pydantic": [], "rich.console": False, "yaml": "_DeferredYaml"}
+    assert {k: seen[k] for k in ("pydantic", "rich.console", "yaml")} == {
+        "pydantic": [],
+        "rich.console": False,
+        "yaml": "_DeferredYaml",
+    }
     assert json.loads(out.read_text())["verification"]["samples"] == 200
     assert "verified on the zero pose + 200 random configurations" in proc.stderr
 
@@ -168,3 +174,13 @@ def test_a_bad_value_still_gets_typers_message():
     )
     assert proc.returncode == 2
     assert "Invalid value for '--samples' / '-n': Input should be greater than or equal to 0" in proc.stderr
+
+
+@pytest.mark.parametrize("args", [["--help"], ["--version"], ["convert", "--help"], ["compare", "--help"]])
+def test_help_and_version_import_nothing_heavy(args):
+    """`--help` and `--version` cost no more than typer itself (issue 6): none of the libraries
+    a conversion needs is imported for them."""
+    proc = subprocess.run([sys.executable, "-c", _MODULES, *args], capture_output=True, text=True, check=True)
+    seen = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert seen["heavy"] == [] and seen["pydantic"] == [] and not seen["rich.console"]
+    assert seen["yaml"] is None
