@@ -20,6 +20,10 @@ DEFAULT_TOLERANCE = 1e-9  # m and rad
 # travel at most this far (m) either way.
 REVOLUTE_SPAN = 2 * math.pi
 PRISMATIC_SPAN = 10.0
+# Limits narrower than this (rad or m; lower = upper locks a joint) would leave the joint's
+# motion untested, and the FK identity holds for every value: such a joint is sampled over
+# the span around its limits instead.
+MIN_WIDTH = 1e-3
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,9 +74,13 @@ def sample_ranges(chain) -> np.ndarray:
         if joint.qlim is None:
             lo, hi = -span, span
         else:
-            lo, hi = max(joint.qlim[0], -span), min(joint.qlim[1], span)
-            if lo > hi:  # limits entirely beyond the span: sample near them
-                lo, hi = joint.qlim[0], joint.qlim[0] + span
+            lower, upper = joint.qlim
+            lo, hi = max(lower, -span), min(upper, span)
+            if lo > hi:  # limits entirely beyond the span: the span's worth of them
+                lo, hi = (lower, min(upper, lower + span)) if lower > 0 else (max(lower, upper - span), upper)
+            if hi - lo < MIN_WIDTH:  # (nearly) locked: still move it, around where it is locked
+                mid = (lo + hi) / 2
+                lo, hi = mid - span, mid + span
         bounds.append((lo, hi))
     return np.array(bounds, dtype=float).reshape(-1, 2)
 

@@ -48,3 +48,38 @@ def test_100000_samples_take_a_handful_of_array_calls(baxter, monkeypatch):
     assert calls["urdf"] == calls["dh"] and len(calls["urdf"]) == blocks
     assert sum(calls["urdf"]) == 100_001 and max(calls["urdf"]) == verify.BLOCK
     assert report.passed and report.samples == 100_000
+
+
+@pytest.mark.parametrize(("lower", "upper"), [("0", "0"), ("0.7", "0.7"), ("0.2", "0.2001")])
+def test_a_locked_joint_is_still_moved_so_a_wrong_row_is_caught(tmp_path, lower, upper):
+    """lower = upper locks a joint in use, but the FK identity must hold for every value."""
+    import dataclasses
+
+    from paths import FIXTURES
+
+    text = (FIXTURES / "three_link.urdf").read_text()
+    path = tmp_path / "locked.urdf"
+    path.write_text(text.replace('lower="-2.5" upper="2.5"', f'lower="{lower}" upper="{upper}"'))
+    conv = api.convert(str(path), tip="tool0")
+    assert conv.report.passed
+    lo, hi = verify.sample_ranges(conv.chain)[0]
+    assert hi - lo >= 2 * verify.REVOLUTE_SPAN - 1e-12 and lo < float(lower) <= float(upper) < hi
+    # joint 1 made prismatic: right at the locked value, wrong everywhere else
+    row = conv.model.rows[0]
+    wrong = dataclasses.replace(row, type="prismatic", theta=row.theta + row.offset, d=0.0, offset=row.d)
+    model = dataclasses.replace(conv.model, rows=(wrong, *conv.model.rows[1:]))
+    assert not verify.check(conv.chain, model).passed
+
+
+@pytest.mark.parametrize(("lower", "upper"), [(7.0, 7.5), (-7.5, -7.0), (20.0, 40.0)])
+def test_limits_beyond_the_span_are_sampled_within_them(tmp_path, lower, upper):
+    from paths import FIXTURES
+
+    text = (FIXTURES / "three_link.urdf").read_text()
+    path = tmp_path / "far.urdf"
+    path.write_text(text.replace('lower="-2.5" upper="2.5"', f'lower="{lower}" upper="{upper}"'))
+    conv = api.convert(str(path), tip="tool0")
+    lo, hi = verify.sample_ranges(conv.chain)[0]
+    assert lower <= lo < hi <= upper and hi - lo == min(upper - lower, verify.REVOLUTE_SPAN)
+    q = verify.configurations(conv.chain, 500)[1:, 0]
+    assert lower <= q.min() and q.max() <= upper
