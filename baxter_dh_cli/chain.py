@@ -188,7 +188,7 @@ def _qlim(joint) -> tuple[float, float] | None:
     return (lower, upper)
 
 
-def _mimic(tree: Tree, joint, in_chain: set[str]) -> Mimic | None:
+def mimic_of(tree: Tree, joint, in_chain: set[str]) -> Mimic | None:
     """A joint's <mimic>, followed through mimic joints outside the chain.
 
     A master outside the chain stands at 0, but if it is itself a mimic joint it follows its
@@ -259,7 +259,7 @@ def extract(urdf, base: str | None = None, tip: str | None = None) -> Chain:
             )
         axis = np.asarray(j.axis if j.axis is not None else (1.0, 0.0, 0.0), dtype=float)
         axis = axis / np.linalg.norm(axis)
-        mimic = _mimic(tree, j, in_chain)
+        mimic = mimic_of(tree, j, in_chain)
         moving.append(
             Joint(
                 name=j.name,

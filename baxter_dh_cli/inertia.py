@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kinematics
-from .chain import MOVING, Tree
+from .chain import MOVING, Tree, mimic_of
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,6 +80,10 @@ def bodies(urdf, chain) -> Bodies:
     members: list[list[str]] = [[] for _ in range(n + 1)]
     massless: list[str] = []
     notes: list[str] = []
+    # The chain's joint values at its zero pose (a mimic row stands at its offset).
+    at_zero = dict(
+        zip((j.name for j in chain.joints), chain.expand(np.zeros(len(chain.variables))), strict=True)
+    )
     # Walk the subtree below the base: (link, body index, pose in that body's frame).
     stack = [(chain.base_link, 0, np.eye(4))]
     while stack:
@@ -96,7 +100,7 @@ def bodies(urdf, chain) -> Bodies:
                 stack.append((joint.child, chain_joints[joint.name] + 1, np.eye(4)))
                 continue
             if joint.type in MOVING and joint.child not in on_chain:
-                value = 0.0 if joint.mimic is None else float(joint.mimic.offset or 0.0)
+                value = _zero_value(tree, joint, at_zero)
                 notes.append(
                     f"joint '{joint.name}' ({joint.type}) is not on the chain: the links below it are "
                     f"merged into body {body} at q = {value:g}"
@@ -118,6 +122,15 @@ def bodies(urdf, chain) -> Bodies:
     return Bodies(
         tuple(sums[1:]), sums[0], tuple(tuple(m) for m in members), tuple(sorted(massless)), tuple(notes)
     )
+
+
+def _zero_value(tree, joint, at_zero: dict) -> float:
+    """An off-chain joint's value at the chain's zero pose: 0, or its mimic composed through
+    off-chain mimic joints down to a chain joint (at its zero-pose value) or an independent one (0)."""
+    mimic = mimic_of(tree, joint, set(at_zero))
+    if mimic is None:
+        return 0.0
+    return mimic.multiplier * float(at_zero.get(mimic.joint, 0.0)) + mimic.offset
 
 
 def _motion(joint, value: float) -> np.ndarray:

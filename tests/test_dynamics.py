@@ -209,3 +209,32 @@ def test_gravity_option():
     )
     assert r.exit_code == 0 and json.loads(r.stdout)["dynamics_verification"]["gravity"] == [0.0, 0.0, -1.62]
     assert CliRunner().invoke(app, ["convert", "--gravity", "down"]).exit_code == 2
+
+
+MIMIC_OFF_CHAIN = """<robot name="m">
+  <link name="base"/>
+  <link name="a"><inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0"/></inertial></link>
+  <link name="fa"/>
+  <link name="fb"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="ja" type="prismatic"><parent link="a"/><child link="fa"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="1" effort="1" velocity="1"/><mimic joint="j1" offset="0.2"/></joint>
+  <joint name="jb" type="prismatic"><parent link="fa"/><child link="fb"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="1" effort="1" velocity="1"/>
+    <mimic joint="ja" multiplier="2" offset="0.1"/></joint>
+</robot>"""
+
+
+def test_off_chain_mimic_of_mimic_is_merged_where_it_stands(tmp_path):
+    """jb follows ja, which follows j1: at j1 = 0, ja = 0.2 and jb = 2·0.2 + 0.1 = 0.5, so the
+    1 kg link fb sits at x = 0.2 + 0.5 = 0.7 m in body 1 (by hand)."""
+    path = tmp_path / "m.urdf"
+    path.write_text(MIMIC_OFF_CHAIN)
+    urdf = load.parse(MIMIC_OFF_CHAIN, str(path))
+    the_chain = chain.extract(urdf, "base", "a")
+    found = inertia.bodies(urdf, the_chain)
+    np.testing.assert_allclose(found.links[0].r, [0.7, 0.0, 0.0], atol=1e-15)
+    assert found.links[0].m == 1.0
+    assert any("'jb'" in n and "q = 0.5" in n for n in found.notes)
+    assert any("'ja'" in n and "q = 0.2" in n for n in found.notes)
