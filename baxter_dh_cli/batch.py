@@ -57,7 +57,6 @@ class Record:
     timings: dict[str, float] = field(default_factory=dict)  # stage -> seconds
     verification: dict | None = None
     dynamics_verification: dict | None = None  # with --verify-dynamics
-    found_by_search: bool = False
 
     def as_report(self) -> dict:
         return {
@@ -113,18 +112,17 @@ def output_name(path: str, chain_name: str | None, fmt: str, formats: tuple[str,
     return base + ext
 
 
-def convert_file(path: str, options: Options, found_by_search: bool | str = False) -> list[Record]:
+def convert_file(path: str, options: Options, searched: str = "") -> list[Record]:
     """Every chain the options ask for from one file; never raises for bad input.
 
-    ``found_by_search``: the folder searched to find the file (or True, or False/"" for a file
-    named as such). A file found by a search must really lie inside that folder (the sandbox:
-    a symlink out of it is refused as a read outside the folder).
+    ``searched``: the folder searched to find the file ("" for a file named as such). A file
+    found by a search must really lie inside that folder (the sandbox: a symlink out of it is
+    refused as a read outside the folder), and a macro-only xacro met there is skipped.
     """
     start = time.perf_counter()
     timings: dict[str, float] = {}
-    searched, found_by_search = found_by_search, bool(found_by_search)
     try:
-        if isinstance(searched, str) and searched:
+        if searched:
             check_found_input(path, searched, options.sandbox)
         load_mod.prepare_parser()
         source = load_mod.load(path, dict(options.args), options.package_paths, sandbox=options.sandbox)
@@ -133,18 +131,13 @@ def convert_file(path: str, options: Options, found_by_search: bool | str = Fals
         urdf = load_mod.parse(source.urdf, source.label)
         timings["parse"] = time.perf_counter() - t
     except ConversionError as e:
-        status = "failed"
-        if found_by_search and _macro_file(path, e):
-            status = "skipped"
-        return [Record(path, status=status, error=str(e), timings=timings, found_by_search=found_by_search)]
+        status = "skipped" if searched and _macro_file(path, e) else "failed"
+        return [Record(path, status=status, error=str(e), timings=timings)]
     selections = _selections(urdf, options)
     if isinstance(selections, Record):
         selections.file, selections.timings = path, timings
         return [selections]
-    records = []
-    for name, base, tip in selections:
-        records.append(_convert_chain(path, source, urdf, name, base, tip, options, dict(timings)))
-    return records
+    return [_convert_chain(path, source, urdf, selection, options, dict(timings)) for selection in selections]
 
 
 def _macro_file(path: str, error: Exception) -> bool:
@@ -154,18 +147,19 @@ def _macro_file(path: str, error: Exception) -> bool:
 
 
 def _selections(urdf, options: Options):
-    """[(chain name for file names, base, tip)] or a failed Record."""
+    """[(name in file names, preset name or None, base, tip)] or a failed Record."""
     try:
         if options.all_chains:
             tree = chain_mod.Tree(urdf)
-            return [(c.tip_link, c.base_link, c.tip_link) for c in tree.candidates()]
+            return [(c.tip_link, None, c.base_link, c.tip_link) for c in tree.candidates()]
         name, base, tip = api.select_chain(urdf, options.chain, options.base, options.tip)
-        return [(name, base, tip)]
+        return [(name, name, base, tip)]
     except ConversionError as e:
         return Record("", status="failed", error=str(e))
 
 
-def _convert_chain(path, source, urdf, name, base, tip, options: Options, timings) -> Record:
+def _convert_chain(path, source, urdf, selection, options: Options, timings) -> Record:
+    name, preset, base, tip = selection
     record = Record(path, chain=name, timings=timings)
     try:
         t = time.perf_counter()
@@ -191,9 +185,7 @@ def _convert_chain(path, source, urdf, name, base, tip, options: Options, timing
             from . import dynamics
 
             dynamics.require(dyn.report, path)
-        conv = api.Conversion(
-            source, the_chain, name if name in _preset_names(options) else None, model, report, dyn
-        )
+        conv = api.Conversion(source, the_chain, preset, model, report, dyn)
         t = time.perf_counter()
         for fmt in options.formats:
             record.texts[fmt] = export.render(
@@ -221,13 +213,7 @@ def _dynamics(urdf, the_chain, model, options: Options) -> api.Dynamics:
     return api.Dynamics(dyn.inertials, dyn.bodies, report, dyn.gravity)
 
 
-def _preset_names(options: Options) -> set[str]:
-    from .presets import PRESETS
-
-    return {name for chains in PRESETS.values() for name in chains}
-
-
-def run_task(item: tuple[str, bool], options: Options) -> list[Record]:
+def run_task(item: tuple[str, str], options: Options) -> list[Record]:
     """Worker entry point: one file, timed as a whole."""
     path, searched = item
     start = time.perf_counter()

@@ -248,3 +248,16 @@ def test_formats_sharing_a_suffix_get_their_own_files(tmp_path):
     alone.mkdir()
     assert run("convert", str(THREE_LINK), "--out-dir", str(alone), "-f", "matlab", "-q").exit_code == 0
     assert [p.name for p in alone.iterdir()] == ["three_link.m"]  # alone, a format keeps the plain name
+
+
+def test_all_chains_names_no_preset_even_where_a_tip_is_called_like_one(tmp_path):
+    """A tip link called "left" is a file-name part with --all-chains, not Baxter's preset."""
+    urdf = tmp_path / "arms.urdf"
+    urdf.write_text(TWO_ARMS.read_text().replace('"left_tool"', '"left"'))
+    out = tmp_path / "out"
+    out.mkdir()
+    assert run("convert", str(urdf), "--out-dir", str(out), "--all-chains", "-q").exit_code == 0
+    batch = json.loads((out / "arms_left.json").read_text())
+    single = tmp_path / "single.json"
+    assert run("convert", str(urdf), "--tip", "left", "-o", str(single), "-q").exit_code == 0
+    assert batch == json.loads(single.read_text()) and batch["chain"] is None
