@@ -12,10 +12,16 @@ import json
 import re
 
 _NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
-# Provenance lines (any comment style) and JSON keys whose values are not the model.
+# JSON keys whose values are not the model, and (with the verification figures' names) the
+# words that mark such a line in any other format, whatever its comment style.
+_VOLATILE_KEYS = ("generator", "command", "verification", "dynamics_verification")
 _VOLATILE = re.compile(
-    r"(generator|command|verification|max_position_mm|mean_position_mm|"
-    r"max_orientation_mrad|mean_orientation_mrad)\b"
+    "("
+    + "|".join(
+        _VOLATILE_KEYS
+        + ("max_position_mm", "mean_position_mm", "max_orientation_mrad", "mean_orientation_mrad")
+    )
+    + r")\b"
 )
 
 
@@ -30,9 +36,6 @@ def _same_line(a: str, b: str, tolerance: float) -> bool:
         return False
     na, nb = _NUMBER.findall(a), _NUMBER.findall(b)
     return all(abs(float(x) - float(y)) <= tolerance for x, y in zip(na, nb, strict=True))
-
-
-_VOLATILE_KEYS = ("generator", "verification")
 
 
 def _json(text: str):

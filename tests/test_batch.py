@@ -261,3 +261,16 @@ def test_all_chains_names_no_preset_even_where_a_tip_is_called_like_one(tmp_path
     single = tmp_path / "single.json"
     assert run("convert", str(urdf), "--tip", "left", "-o", str(single), "-q").exit_code == 0
     assert batch == json.loads(single.read_text()) and batch["chain"] is None
+
+
+def test_check_ignores_the_dynamics_verification_figures_as_it_does_the_kinematic_ones():
+    from baxter_dh_cli import api, drift, export
+
+    a, b = (
+        export.render(api.convert(str(THREE_LINK), tip="tool0", samples=n, verify_dynamics=True), "json")
+        for n in (100, 200)
+    )
+    assert a != b and not drift.differs(a, b, 1e-9)
+    moved = json.loads(b)
+    moved["joints"][0]["d"] += 1e-6  # a change of the model is still found
+    assert drift.differs(a, json.dumps(moved), 1e-9)
