@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -54,7 +53,7 @@ def _run(items, options, jobs, err) -> list[batch.Record]:
 
     results: dict[int, list[batch.Record]] = {}
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
-    with Progress(*columns, console=err, disable=not sys.stderr.isatty(), transient=True) as progress:
+    with Progress(*columns, console=err, disable=not err.is_terminal, transient=True) as progress:
         task = progress.add_task("converting", total=len(items))
         if jobs > 1 and len(items) > 1:
             with ProcessPoolExecutor(max_workers=jobs) as pool:

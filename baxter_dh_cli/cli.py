@@ -116,7 +116,9 @@ def sandbox_policy(allow_path: list[str], allow_env: list[str], no_sandbox: bool
         if not name or "=" in name or "\x00" in name:
             raise _usage(f"--allow-env {name!r}: expected the name of an environment variable")
     if no_sandbox:
-        typer.echo(NO_SANDBOX_NOTICE, err=True)
+        from .messages import Stderr
+
+        Stderr().line(NO_SANDBOX_NOTICE)
     return Sandbox(
         files=not no_sandbox, allow_paths=tuple(allow_path or ()), allow_env=tuple(allow_env or ())
     )

@@ -400,3 +400,22 @@ def test_a_closed_or_broken_stderr_loses_messages_not_the_result(tmp_path):
     )
     proc.stderr.close()
     assert proc.wait() == 0 and json.loads(out.read_text())["verification"]["passed"]
+
+
+@pytest.mark.parametrize(
+    ("args", "written"),
+    [
+        (["compare", "--dh", "paper", "-n", "10", "-f", "json", "-o", "{out}/cmp.json"], "cmp.json"),
+        (["convert", str(THREE_LINK), "--out-dir", "{out}"], "three_link.json"),
+        (["convert", "--no-sandbox", "-n", "10", "-o", "{out}/left.json"], "left.json"),
+    ],
+)
+def test_every_command_survives_a_closed_stderr(tmp_path, args, written):
+    import os
+
+    r = subprocess.run(
+        [sys.executable, "-m", "baxter_dh_cli", *(a.format(out=tmp_path) for a in args)],
+        stderr=subprocess.DEVNULL,
+        preexec_fn=lambda: os.close(2),
+    )
+    assert r.returncode == 0 and json.loads((tmp_path / written).read_text())
