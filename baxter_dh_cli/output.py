@@ -12,7 +12,7 @@ from .errors import OutputError
 def check_target(path: str | os.PathLike) -> Path:
     """Fail early, before any work, when the output cannot be written where asked."""
     p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
+    parent = p.parent
     if not parent.exists():
         raise OutputError(f"{path}: the output folder '{parent}' does not exist")
     if not parent.is_dir():
@@ -22,13 +22,17 @@ def check_target(path: str | os.PathLike) -> Path:
     return p
 
 
-def write_atomic(path: str | os.PathLike, text: str) -> None:
-    """Write text to path via a temporary file in the same folder and a rename."""
+def write_atomic(path: str | os.PathLike, content: str | bytes) -> None:
+    """Write text (UTF-8) or bytes to path via a temporary file in the same folder and a rename."""
     p = check_target(path)
-    fd, tmp = tempfile.mkstemp(dir=p.parent if str(p.parent) else ".", prefix=f".{p.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
+        if isinstance(content, bytes):
+            with os.fdopen(fd, "wb") as f:
+                f.write(content)
+        else:
+            with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+                f.write(content)
         if p.exists():
             os.chmod(tmp, p.stat().st_mode & 0o7777)
         else:

@@ -67,14 +67,7 @@ def save(fig, path: str | os.PathLike) -> None:
     with plt.rc_context({"svg.hashsalt": "baxter-dh", "svg.fonttype": "path"}):
         fig.savefig(buf, format=fmt, dpi=DPI, metadata=metadata)
     plt.close(fig)
-    output.check_target(path)
-    tmp = Path(f"{path}.tmp")
-    try:
-        tmp.write_bytes(buf.getvalue())
-        os.replace(tmp, path)
-    except OSError as e:
-        tmp.unlink(missing_ok=True)
-        raise OutputError(f"{path}: cannot write: {e.strerror or e}") from None
+    output.write_atomic(path, buf.getvalue())
 
 
 # --- the pose of a chain ---------------------------------------------------------------

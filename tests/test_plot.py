@@ -142,3 +142,18 @@ def test_figure_is_reproducible(tmp_path, left):
     plot.trajectory(result, b)
     assert a.read_bytes() == b.read_bytes()
     assert np.isfinite(result.delta).all()
+
+
+def test_figures_are_written_atomically_beside_the_users_files(tmp_path):
+    """No fixed temporary name: a user's fig.png.tmp survives, and an old figure keeps its mode."""
+    import os
+
+    fig, mine = tmp_path / "fig.png", tmp_path / "fig.png.tmp"
+    mine.write_text("my notes")
+    fig.write_bytes(b"old")
+    os.chmod(fig, 0o640)
+    r = runner.invoke(app, ["plot", "--q", "untuck", "-o", str(fig), "-q"])
+    assert r.exit_code == 0, r.stderr
+    assert mine.read_text() == "my notes" and fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert fig.stat().st_mode & 0o777 == 0o640
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig.png", "fig.png.tmp"]
