@@ -29,20 +29,30 @@ TYPES = ("revolute", "prismatic")
 
 def read(path: str | Path, convention: str = "standard", like: dh.DHModel | None = None) -> dh.DHModel:
     """The table in ``path``: JSON if it ends in .json (or starts with '{'), CSV otherwise."""
-    text = _text(path)
+    text = text_file(path)
     if str(path).lower().endswith(".json") or text.lstrip().startswith("{"):
         return from_json(text, str(path))
     return from_csv(text, str(path), convention, like)
 
 
-def _text(path) -> str:
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{path}: no such file" if not p.exists() else f"{path}: not a file")
+def text_file(path) -> str:
+    """A table or joint-angle file as text: a regular file, read as every input is, UTF-8."""
+    from .reading import read_bytes
+
+    data = read_bytes(path)
     try:
-        return p.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"{path}: cannot read: {getattr(e, 'strerror', None) or e}") from None
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise InputError(f"{path}: not UTF-8 text (byte {e.start})") from None
+
+
+def csv_lines(text: str) -> list[tuple[int, str]]:
+    """(line number, line) of a CSV text's rows: blank lines and ``#`` comments left out."""
+    return [
+        (n, line)
+        for n, line in enumerate(text.splitlines(), 1)
+        if line.strip() and not line.lstrip().startswith("#")
+    ]
 
 
 def from_json(text: str, label: str = "<json>") -> dh.DHModel:
@@ -113,9 +123,7 @@ def from_csv(
     """A CSV table (``joint,type,theta,d,a,alpha,offset[,qlim_lower,qlim_upper]``) as a DHModel."""
     if convention not in dh.CONVENTIONS:
         raise InputError(f"{label}: convention must be standard or modified, not {convention!r}")
-    lines = [
-        (n, line) for n, line in enumerate(text.splitlines(), 1) if line.strip() and not line.startswith("#")
-    ]
+    lines = csv_lines(text)
     if not lines:
         raise InputError(f"{label}: the file is empty")
     reader = csv.reader(io.StringIO("\n".join(line for _, line in lines)))

@@ -23,14 +23,13 @@ import io
 import math
 import re
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from . import transforms as tf
 from . import verify
 from .errors import InputError
-from .tables import number_cell
+from .tables import csv_lines, number_cell, text_file
 
 JOINT_ORDER = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
 # Baxter's own tuck / untuck targets (tuck_arms.py), rad, in JOINT_ORDER.
@@ -117,18 +116,7 @@ def parse_q(text: str, variables, side: str | None, degrees: bool = False) -> np
 
 def _rows(path) -> tuple[list[tuple[int, str]], list[tuple[int, list[str]]]]:
     """(header cells with column index, [(line, cells)]) of a CSV file, comments skipped."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{path}: no such file" if not p.exists() else f"{path}: not a file")
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"{path}: cannot read: {getattr(e, 'strerror', None) or e}") from None
-    lines = [
-        (n, line)
-        for n, line in enumerate(text.splitlines(), 1)
-        if line.strip() and not line.lstrip().startswith("#")
-    ]
+    lines = csv_lines(text_file(path))
     if not lines:
         raise InputError(f"{path}: the file is empty")
     parsed = [(n, next(csv.reader(io.StringIO(line)))) for n, line in lines]

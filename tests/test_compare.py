@@ -482,3 +482,24 @@ def test_chain_errors_name_the_file_as_convert_does(command, tmp_path):
         assert ours.exit_code == convert.exit_code == 1
         assert ours.stderr == convert.stderr and ours.stderr.startswith("error: bundled:baxter: ")
     assert not (tmp_path / "p.png").exists()
+
+
+def test_both_csv_readers_skip_the_same_comments_and_refuse_what_inputs_refuse(tmp_path):
+    import os
+
+    from baxter_dh_cli import tables
+    from baxter_dh_cli.errors import InputError
+
+    table = tmp_path / "t.csv"
+    table.write_text("# a table\njoint,type,theta,d,a,alpha,offset\n  # indented\nj1,revolute,0,0.1,0,0,0\n")
+    assert [r.joint for r in tables.read(table).rows] == ["j1"]
+    joints = tmp_path / "q.csv"
+    joints.write_text("# angles\nj1\n  # indented\n0.5\n")
+    np.testing.assert_array_equal(trajectory.read_joints(joints, ("j1",)), [[0.5]])
+    fifo = tmp_path / "pipe.csv"
+    os.mkfifo(fifo)
+    for read in (lambda p: tables.read(p), lambda p: trajectory.read_joints(p, ("j1",))):
+        with pytest.raises(InputError, match="pipe.csv: .*named pipe"):
+            read(fifo)
+        with pytest.raises(InputError, match="nowhere.csv: no such file"):
+            read(tmp_path / "nowhere.csv")
