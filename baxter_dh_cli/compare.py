@@ -314,8 +314,14 @@ def compare(
     steps=50,
     frame=None,
     stdin_text=None,
+    sandbox=None,
 ) -> Result:
-    """The whole comparison in one call, as ``baxter-dh compare`` runs it."""
+    """The whole comparison in one call, as ``baxter-dh compare`` runs it.
+
+    ``measured`` brings its own configurations: ``trajectory_kind`` stays "random" with it.
+    """
+    if measured is not None and trajectory_kind != "random":
+        raise InputError("--measured brings its own configurations; leave out --trajectory")
     s = setup(
         input,
         args=args,
@@ -325,6 +331,7 @@ def compare(
         tip=tip,
         convention=convention,
         stdin_text=stdin_text,
+        sandbox=sandbox,
     )
     q, info = (
         (None, None) if measured is not None else configurations(s, trajectory_kind, samples, seed, steps)

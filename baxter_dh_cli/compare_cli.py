@@ -119,6 +119,8 @@ def compare(
     if fmt not in ("table", "json"):
         raise cli._usage(f"-f {fmt}: compare prints table or json")
     cli.check_convention(convention)
+    if measured is not None and trajectory != "random":
+        raise cli._usage("--measured brings its own configurations; leave out --trajectory")
     if output is not None:
         fmt = "json"
     policy = cli.sandbox_policy(allow_path, allow_env, no_sandbox)
@@ -137,14 +139,24 @@ def compare(
             from . import output as out
 
             out.check_target(output)
-        s = _setup(cli, cmp, input, xargs, package_path, chain, base, tip, convention, policy)
-        q, info = None, None
-        if measured is None:
-            q, info = cmp.configurations(s, trajectory, samples, seed, steps)
-        elif trajectory != "random":
-            raise cli._usage("--measured brings its own configurations; leave out --trajectory")
-        result = cmp.run(
-            s, dh_table, convention=convention, q=q, configurations_info=info, measured=measured, frame=frame
+        path, stdin_text = cli._read_input([input] if input else [])
+        result = cmp.compare(
+            path,
+            dh_table=dh_table,
+            measured=measured,
+            args=xargs,
+            package_paths=package_path,
+            chain=chain,
+            base=base,
+            tip=tip,
+            convention=convention,
+            trajectory_kind=trajectory,
+            samples=samples,
+            seed=seed,
+            steps=steps,
+            frame=frame,
+            stdin_text=stdin_text,
+            sandbox=policy,
         )
         if not quiet:
             from .messages import console

@@ -503,3 +503,15 @@ def test_both_csv_readers_skip_the_same_comments_and_refuse_what_inputs_refuse(t
             read(fifo)
         with pytest.raises(InputError, match="nowhere.csv: no such file"):
             read(tmp_path / "nowhere.csv")
+
+
+def test_measured_with_a_trajectory_is_a_usage_error_before_anything_is_read(tmp_path):
+    from typer.testing import CliRunner
+
+    from baxter_dh_cli.cli import app
+
+    r = CliRunner().invoke(
+        app, ["compare", str(tmp_path / "nowhere.urdf"), "--measured", "m.csv", "-t", "tuck-untuck"]
+    )
+    assert r.exit_code == 2 and "--measured brings its own configurations" in r.stderr
+    assert "nowhere" not in r.stderr
