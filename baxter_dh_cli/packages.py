@@ -94,9 +94,7 @@ class PackageIndex:
         """(origin, folder) of every place to look for packages that whoever runs the tool named:
         ``--package-path`` (both forms), ``ROS_PACKAGE_PATH``, ``AMENT_PREFIX_PATH``'s ``share``."""
         named = [(f"--package-path {n}=DIR", p) for n, p in self.explicit.items()]
-        named += [(origin, f) for origin, f in self.folders if origin != BESIDE_INPUT]
-        named += [("AMENT_PREFIX_PATH", p / "share") for p in self.ament_prefixes]
-        return named
+        return named + [(origin, f) for origin, f in self._searched() if origin != BESIDE_INPUT]
 
     def find(self, name: str) -> Path:
         """The folder of package ``name``; XacroError naming the places searched if none."""
@@ -118,20 +116,27 @@ class PackageIndex:
             if folder.is_dir():
                 return Found(folder.resolve(), f"--package-path {name}=DIR", folder, True)
             raise XacroError(f"package '{name}': --package-path {name}={folder} is not a folder")
-        for origin, folder in self.folders:
+        for origin, folder in self._searched():
+            if origin == "AMENT_PREFIX_PATH":
+                candidate = folder / name
+                if candidate.is_dir():
+                    return Found(candidate.resolve(), origin, folder, True)
+                continue
             hit = _search_folder(folder, name)
             if hit is not None:
                 return Found(hit[0], origin, folder, hit[1])
-        for prefix in self.ament_prefixes:
-            candidate = prefix / "share" / name
-            if candidate.is_dir():
-                return Found(candidate.resolve(), "AMENT_PREFIX_PATH", prefix / "share", True)
         return None
+
+    def _searched(self) -> list[tuple[str, Path]]:
+        """(origin, folder) in search order: --package-path DIR and ROS_PACKAGE_PATH, then
+        AMENT_PREFIX_PATH's share folders, then the folders around the input."""
+        named = [(origin, f) for origin, f in self.folders if origin != BESIDE_INPUT]
+        ament = [("AMENT_PREFIX_PATH", p / "share") for p in self.ament_prefixes]
+        return named + ament + [(origin, f) for origin, f in self.folders if origin == BESIDE_INPUT]
 
     def describe(self) -> str:
         parts = [f"--package-path {n}={p}" for n, p in self.explicit.items()]
-        parts += [f"{origin} {folder}" for origin, folder in self.folders]
-        parts += [f"AMENT_PREFIX_PATH {p}/share" for p in self.ament_prefixes]
+        parts += [f"{origin} {folder}" for origin, folder in self._searched()]
         if not parts:
             return (
                 "nowhere (no --package-path, ROS_PACKAGE_PATH or AMENT_PREFIX_PATH, and no "

@@ -273,3 +273,29 @@ def test_pybullet_data_files_load_as_they_are(name):
     path = Path(pybullet_data.getDataPath()) / name
     urdf = load.parse(load.load(path).urdf, name)
     assert urdf.robot.links
+
+
+def test_search_order_is_the_documented_one(tmp_path):
+    """docs/usage.md: --package-path, ROS_PACKAGE_PATH, AMENT_PREFIX_PATH, then the folders
+    around the input (a sibling package beside the input loses to an installed one)."""
+
+    def package(folder: Path) -> Path:
+        folder.mkdir(parents=True)
+        (folder / "package.xml").write_text(f"<package><name>{folder.name}</name></package>")
+        return folder
+
+    robot = package(tmp_path / "ws" / "mine") / "robot.xacro"
+    robot.write_text("<robot/>")
+    beside = package(tmp_path / "ws" / "pkgx")
+    installed = package(tmp_path / "ament" / "share" / "pkgx")
+    on_path = package(tmp_path / "ros" / "pkgx")
+    ament = {"AMENT_PREFIX_PATH": str(tmp_path / "ament")}
+    found = PackageIndex.build((), input_path=robot, environ=ament).locate("pkgx")
+    assert (found.folder, found.origin) == (installed.resolve(), "AMENT_PREFIX_PATH")
+    found = PackageIndex.build(
+        (), input_path=robot, environ={**ament, "ROS_PACKAGE_PATH": str(tmp_path / "ros")}
+    )
+    assert found.locate("pkgx").folder == on_path.resolve()
+    assert PackageIndex.build((), input_path=robot, environ={}).locate("pkgx").folder == beside.resolve()
+    described = PackageIndex.build((), input_path=robot, environ=ament).describe()
+    assert described.index("AMENT_PREFIX_PATH") < described.index("beside the input")
