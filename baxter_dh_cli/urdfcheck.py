@@ -176,14 +176,14 @@ def numbers(
     raw = elt.get(attr, default)
     if raw is None:
         raise URDFError(f"{_where(filename, owner)}: <{elt.tag}> has no '{attr}' attribute")
+    # The happy path builds no message: this runs for every number of every link and joint.
+    values = _sound(raw, count, limit)
+    if values is not None:
+        return values
     try:
         values = list(map(float, raw.split()))
     except ValueError:
         values = None
-    # The happy path builds no message: this runs for every number of every link and joint.
-    if values is not None and len(values) == count and all(map(math.isfinite, values)):
-        if limit is None or max(map(abs, values)) <= limit:
-            return values
     where, shown = _where(filename, owner), f'<{elt.tag} {attr}="{show(raw)}">'
     if values is None:
         raise URDFError(f"{where}: {shown}: not {count} numbers")
@@ -243,48 +243,44 @@ _OPTIONAL_NUMBERS = {
 _INERTIA = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 
 
-def _attrs(parent: str, child: str, *names: str) -> str:
-    return " | ".join(f"{parent}/{child}/@{name}" for name in names)
+def _attrs(parent: str, child: str, *names: str) -> list[str]:
+    return [f"{parent}/{child}/@{name}" for name in names]
 
 
-# Every number the walk below checks, as (XPath of the attributes, count, limit). XPath sees
-# every such element where the walk reads the first: the sweep is never the more lenient.
+# Every number the walk below checks, as (XPath of the attributes, count, limit): one path
+# each, as a union of paths costs libxml2 quadratic time to merge. XPath sees every such
+# element where the walk reads the first: the sweep is never the more lenient.
 _NUMBERS = (
-    (_attrs("link/inertial", "origin", "xyz", "rpy"), 3, None),
-    (
-        " | ".join(
-            [_attrs("link/inertial", "inertia", *_INERTIA)]
-            + [_attrs("joint", tag, *attrs) for tag, attrs in _OPTIONAL_NUMBERS.items()]
-        ),
-        1,
-        None,
+    *((path, 3, None) for path in _attrs("link/inertial", "origin", "xyz", "rpy")),
+    *((path, 1, None) for path in _attrs("link/inertial", "inertia", *_INERTIA)),
+    *((path, 1, None) for tag, attrs in _OPTIONAL_NUMBERS.items() for path in _attrs("joint", tag, *attrs)),
+    *(
+        (path, 3, MAX_GEOMETRY)
+        for path in _attrs("joint", "origin", "xyz", "rpy") + _attrs("joint", "axis", "xyz")
     ),
-    (_attrs("joint", "origin", "xyz", "rpy") + " | " + _attrs("joint", "axis", "xyz"), 3, MAX_GEOMETRY),
 )
 _MASSES = "link/inertial/mass/@value"
 
 
+def _sound(raw: str, count: int, limit: float | None = None) -> list[float] | None:
+    """``count`` finite floats, at most ``limit`` in magnitude, from ``raw``; None if not."""
+    try:
+        values = list(map(float, raw.split()))
+    except ValueError:
+        return None
+    if len(values) != count or not all(map(math.isfinite, values)):
+        return None
+    if limit is not None and max(map(abs, values)) > limit:
+        return None
+    return values
+
+
 def _numbers_sound(root) -> bool:
     """Whether every number the walk checks is sound (and every mass >= 0), in one sweep."""
-    isfinite = math.isfinite
     for path, count, limit in _NUMBERS:
-        for raw in root.xpath(path):
-            try:
-                values = list(map(float, raw.split()))
-            except ValueError:
-                return False
-            if len(values) != count or not all(map(isfinite, values)):
-                return False
-            if limit is not None and max(map(abs, values)) > limit:
-                return False
-    for raw in root.xpath(_MASSES):
-        try:
-            (m,) = map(float, raw.split())
-        except ValueError:
+        if any(_sound(raw, count, limit) is None for raw in root.xpath(path)):
             return False
-        if not (isfinite(m) and m >= 0):
-            return False
-    return True
+    return all((m := _sound(raw, 1)) is not None and m[0] >= 0 for raw in root.xpath(_MASSES))
 
 
 def _check_links(filename: str, root, read: bool = True) -> dict:
@@ -390,17 +386,28 @@ def _check_mimic(filename: str, joints: dict) -> None:
         if target == name:
             raise URDFError(f'{_where(filename, joint)}: <mimic joint="{show(target)}">: mimics itself')
         follows[name] = target
-    settled: set[str] = set()  # joints known to end at an independent joint
-    for start in follows:
-        path: list[str] = []
-        name = start
-        while name in follows and name not in settled:
-            if name in path:
-                cycle = " -> ".join(f"'{show(j)}'" for j in path[path.index(name) :] + [name])
-                raise URDFError(f"{_where(filename, joints[name])}: mimic joints form a cycle: {cycle}")
-            path.append(name)
-            name = follows[name]
+    cycle = _first_cycle(follows)
+    if cycle is not None:
+        shown = " -> ".join(f"'{show(j)}'" for j in [*cycle, cycle[0]])
+        raise URDFError(f"{_where(filename, joints[cycle[0]])}: mimic joints form a cycle: {shown}")
+
+
+def _first_cycle(next_of: dict) -> list | None:
+    """The first cycle met following ``next_of`` from each key in turn (a list starting where
+    it closes), or None. Linear: every key is walked once, then known to end outside a cycle."""
+    settled: set = set()
+    for start in next_of:
+        path: list = []
+        on_path: set = set()
+        key = start
+        while key in next_of and key not in settled:
+            if key in on_path:
+                return path[path.index(key) :]
+            path.append(key)
+            on_path.add(key)
+            key = next_of[key]
         settled.update(path)
+    return None
 
 
 def _check_tree(filename: str, root, links: dict, joints: dict) -> None:
@@ -414,26 +421,16 @@ def _check_tree(filename: str, root, links: dict, joints: dict) -> None:
                 f"(joint '{show(first.get('name'))}', line {first.sourceline}); a URDF is a tree"
             )
         parent_of[child] = joint
+    # In the links' order, as the file lists them: the loop is named where a walk from the
+    # first link meets it.
+    up = {link: parent_of[link].find("parent").get("link") for link in links if link in parent_of}
+    loop = _first_cycle(up)
+    if loop is not None:  # (with every link having a parent there is always one: no root case)
+        link = loop[0]
+        raise URDFError(
+            f"{_where(filename, parent_of[link])}: the joints form a loop through link '{show(link)}'"
+        )
     roots = [name for name in links if name not in parent_of]
-    # Walk up from every link until a root or a link already known to reach one: a loop never
-    # gets there. Linear in the number of links, so a long chain is no slower to check.
-    reaches_root: set[str] = set()
-    for name in links:
-        path: list[str] = []
-        on_path: set[str] = set()
-        link = name
-        while link in parent_of and link not in reaches_root:
-            if link in on_path:
-                joint = parent_of[link]
-                raise URDFError(
-                    f"{_where(filename, joint)}: the joints form a loop through link '{show(link)}'"
-                )
-            path.append(link)
-            on_path.add(link)
-            link = parent_of[link].find("parent").get("link")
-        reaches_root.update(path)
-    if not roots:  # unreachable after the walk (every link has one parent: some walk loops)
-        raise URDFError(f"{filename}: every link has a parent: the joints form a loop")
     if len(roots) > 1:
         shown = ", ".join(f"'{show(r)}'" for r in roots[:6]) + (" ..." if len(roots) > 6 else "")
         raise URDFError(
