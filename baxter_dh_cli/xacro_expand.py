@@ -362,8 +362,12 @@ def _parse_xacro_file(xacro_module, original_parse, access: Access, budget: _Bud
         except OSError as e:  # as xacro does: an optional include may be missing
             xacro_module.filestack.pop()
             raise xacro_module.XacroException(f"{e.strerror}: {e.filename}", exc=e) from None
-        inp = decode(data, shown)
-        urdfcheck.check_prolog(inp, shown)
+        try:
+            inp = decode(data, shown)
+            urdfcheck.check_prolog(inp, shown)
+        except ConversionError as e:  # said, like a failed read, from the include that asked
+            xacro_module.filestack.pop()
+            raise type(e)(f"xacro: cannot include {e}") from None
     if isinstance(inp, str):
         return _without_blank_text(xml.dom.minidom.parseString(urdfcheck.without_declaration(inp)))
     return original_parse(inp, filename)  # a DOM or file object (not used by expand_text)

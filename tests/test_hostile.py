@@ -519,3 +519,20 @@ def test_package_without_package_xml_found_by_folder_name(tmp_path):
     )
     doc = converted(top, "-p", str(tmp_path / "repos"))
     assert [row["name"] for row in doc["joints"]] == ["shoulder"]
+
+
+@pytest.mark.parametrize(
+    ("content", "reason"),
+    [(b"", "the file is empty"), (b"\x00\x01binary", "binary data"), (b"<robot>\xff</robot>", "not UTF-8")],
+)
+def test_an_unreadable_include_is_said_from_the_file_that_includes_it(tmp_path, content, reason):
+    (tmp_path / "part.xacro").write_bytes(content)
+    top = tmp_path / "top.urdf.xacro"
+    top.write_text(
+        '<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="r">'
+        '<xacro:include filename="part.xacro"/><link name="a"/></robot>'
+    )
+    r = CliRunner().invoke(app, ["convert", str(top), "-o", str(tmp_path / "o.json")])
+    assert r.exit_code == 1 and not (tmp_path / "o.json").exists()
+    assert r.stderr.startswith(f"error: {top}: xacro: cannot include ") and reason in r.stderr
+    assert len(r.stderr.splitlines()) == 1
