@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import time
 from dataclasses import dataclass
 
 from . import chain as chain_mod
@@ -93,11 +94,61 @@ def convert(
     source, urdf = load.load_and_parse(input, args, package_paths, stdin_text=stdin_text, sandbox=sandbox)
     with naming(source.label):
         name, b, t = select_chain(urdf, chain, base, tip)
-        the_chain = chain_mod.extract(urdf, b, t)
+    return convert_chain(
+        source,
+        urdf,
+        b,
+        t,
+        chain_name=name,
+        convention=convention,
+        samples=samples,
+        seed=seed,
+        tolerance=tolerance,
+        verify_model=verify_model,
+        verify_dynamics=verify_dynamics,
+        gravity=gravity,
+        dynamics_tolerance=dynamics_tolerance,
+    )
+
+
+def convert_chain(
+    source,
+    urdf,
+    base,
+    tip,
+    *,
+    chain_name=None,
+    convention="standard",
+    samples=verify.DEFAULT_SAMPLES,
+    seed=0,
+    tolerance=verify.DEFAULT_TOLERANCE,
+    verify_model=True,
+    verify_dynamics=False,
+    gravity=None,
+    dynamics_tolerance=None,
+    timings: dict | None = None,
+) -> Conversion:
+    """Extract, solve and verify the chain ``base`` -> ``tip`` of a parsed description.
+
+    A verification above its tolerance is in the reports, not raised (``verify.require``).
+    ``timings``, if given, gets the seconds of each stage: solve, verify, dynamics.
+    """
+    clock = [time.perf_counter()]
+
+    def lap(stage: str) -> None:
+        now = time.perf_counter()
+        if timings is not None:
+            timings[stage] = now - clock[0]
+        clock[0] = now
+
+    with naming(source.label):
+        the_chain = chain_mod.extract(urdf, base, tip)
         model = dh.solve(the_chain, convention)
+    lap("solve")
     report = None
     if verify_model:
         report = verify.check(the_chain, model, samples=samples, seed=seed, tolerance=tolerance)
+    lap("verify")
     dyn = dynamics_of(urdf, the_chain, model, gravity)
     if verify_dynamics:
         from . import dynamics
@@ -112,4 +163,5 @@ def convert(
             tolerance=dynamics.DEFAULT_TOLERANCE if dynamics_tolerance is None else dynamics_tolerance,
         )
         dyn = Dynamics(dyn.inertials, dyn.bodies, dyn_report, dyn.gravity)
-    return Conversion(source, the_chain, name, model, report, dyn)
+    lap("dynamics")
+    return Conversion(source, the_chain, chain_name, model, report, dyn)

@@ -11,7 +11,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import api, dh, export, verify
+from . import api, export, verify
 from . import chain as chain_mod
 from . import load as load_mod
 from .errors import ConversionError
@@ -159,33 +159,33 @@ def _selections(urdf, options: Options):
 
 
 def _convert_chain(path, source, urdf, selection, options: Options, timings) -> Record:
+    """One chain of a parsed file, as a single ``convert`` does it, into a record."""
+    from . import dynamics
+    from .export.to_json import dynamics_verification, verification
+
     name, preset, base, tip = selection
     record = Record(path, chain=name, timings=timings)
     try:
-        t = time.perf_counter()
-        the_chain = chain_mod.extract(urdf, base, tip)
-        record.base_link, record.tip_link = the_chain.base_link, the_chain.tip_link
-        model = dh.solve(the_chain, options.convention)
-        timings["solve"] = time.perf_counter() - t
-        t = time.perf_counter()
-        report = verify.check(
-            the_chain, model, samples=options.samples, seed=options.seed, tolerance=options.tolerance
+        conv = api.convert_chain(
+            source,
+            urdf,
+            base,
+            tip,
+            chain_name=preset,
+            convention=options.convention,
+            samples=options.samples,
+            seed=options.seed,
+            tolerance=options.tolerance,
+            verify_dynamics=options.verify_dynamics,
+            gravity=options.gravity,
+            timings=timings,
         )
-        timings["verify"] = time.perf_counter() - t
-        from .export.to_json import dynamics_verification, verification
-
-        record.verification = verification(report)
-        if not report.passed:
-            verify.require(report, path)
-        t = time.perf_counter()
-        dyn = _dynamics(urdf, the_chain, model, options)
-        timings["dynamics"] = time.perf_counter() - t
-        if dyn.report is not None:
-            record.dynamics_verification = dynamics_verification(dyn.report)
-            from . import dynamics
-
-            dynamics.require(dyn.report, path)
-        conv = api.Conversion(source, the_chain, preset, model, report, dyn)
+        record.base_link, record.tip_link = conv.chain.base_link, conv.chain.tip_link
+        record.verification = verification(conv.report)
+        verify.require(conv.report, path)
+        if conv.dynamics.report is not None:
+            record.dynamics_verification = dynamics_verification(conv.dynamics.report)
+            dynamics.require(conv.dynamics.report, path)
         t = time.perf_counter()
         for fmt in options.formats:
             record.texts[fmt] = export.render(
@@ -199,18 +199,6 @@ def _convert_chain(path, source, urdf, selection, options: Options, timings) -> 
         record.texts.clear()
         record.outputs.clear()
     return record
-
-
-def _dynamics(urdf, the_chain, model, options: Options) -> api.Dynamics:
-    """Mass properties in the DH frames (as a single convert writes them), verified if asked."""
-    dyn = api.dynamics_of(urdf, the_chain, model, options.gravity)
-    if not options.verify_dynamics:
-        return dyn
-    from . import dynamics
-
-    g = dynamics.GRAVITY if options.gravity is None else options.gravity
-    report = dynamics.check(urdf, the_chain, model, samples=options.samples, seed=options.seed, gravity=g)
-    return api.Dynamics(dyn.inertials, dyn.bodies, report, dyn.gravity)
 
 
 def run_task(item: tuple[str, str], options: Options) -> list[Record]:
