@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from . import batch, drift, output
@@ -58,7 +58,7 @@ def _run(items, options, jobs, err) -> list[batch.Record]:
         if jobs > 1 and len(items) > 1:
             with ProcessPoolExecutor(max_workers=jobs) as pool:
                 futures = {pool.submit(batch.run_task, item, options): i for i, item in enumerate(items)}
-                for future in _as_completed(futures):
+                for future in as_completed(futures):
                     i = futures[future]
                     results[i] = _result(future, items[i])
                     progress.advance(task)
@@ -68,12 +68,6 @@ def _run(items, options, jobs, err) -> list[batch.Record]:
                 results[i] = batch.run_task(item, options)
                 progress.advance(task)
     return [r for i in range(len(items)) for r in results[i]]
-
-
-def _as_completed(futures):
-    from concurrent.futures import as_completed
-
-    return as_completed(futures)
 
 
 def _result(future, item) -> list[batch.Record]:

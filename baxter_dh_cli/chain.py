@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import transforms as tf
 from .errors import ChainError
 
 MOVING = ("revolute", "continuous", "prismatic")
@@ -265,8 +266,8 @@ def extract(urdf, base: str | None = None, tip: str | None = None) -> Chain:
                 name=j.name,
                 type="prismatic" if j.type == "prismatic" else "revolute",
                 urdf_type=j.type,
-                origin=_frozen(pending @ _origin(j)),
-                axis=_frozen(axis),
+                origin=tf.frozen(pending @ _origin(j)),
+                axis=tf.frozen(axis),
                 qlim=_qlim(j),
                 parent=j.parent,
                 child=j.child,
@@ -278,7 +279,7 @@ def extract(urdf, base: str | None = None, tip: str | None = None) -> Chain:
         raise ChainError(f"the chain '{base}' -> '{tip}' has no moving joints: there is nothing to convert")
     _check_mimic_cycles(moving)
     links = (base,) + tuple(j.child for j in joints)
-    return Chain(tree.name, base, tip, tuple(moving), _frozen(pending), links, tuple(fixed))
+    return Chain(tree.name, base, tip, tuple(moving), tf.frozen(pending), links, tuple(fixed))
 
 
 def default_tip(tree: Tree, base: str | None) -> str:
@@ -305,9 +306,3 @@ def _links_above(tree: Tree, link: str) -> set[str]:
         link = tree.joint_of[link].parent
         above.add(link)
     return above
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a

@@ -138,7 +138,7 @@ def fixed_transform(urdf, from_link: str, to_link: str) -> np.ndarray:
     while common < min(len(up_from), len(up_to)) and up_from[common] is up_to[common]:
         common += 1
 
-    def pose(joints, link):
+    def pose(joints):
         t = np.eye(4)
         for j in joints:
             if j.type != "fixed":
@@ -149,7 +149,7 @@ def fixed_transform(urdf, from_link: str, to_link: str) -> np.ndarray:
             t = t @ (np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float))
         return t
 
-    return tf.inverse(pose(up_from[common:], from_link)) @ pose(up_to[common:], to_link)
+    return tf.inverse(pose(up_from[common:])) @ pose(up_to[common:])
 
 
 def table_q(table: dh.DHModel, chain, q: np.ndarray) -> np.ndarray:

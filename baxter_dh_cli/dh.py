@@ -154,8 +154,8 @@ def solve(chain: Chain, convention: str = "standard") -> DHModel:
         chain.base_link,
         chain.tip_link,
         tuple(rows),
-        _frozen(base),
-        _frozen(tool),
+        tf.frozen(base),
+        tf.frozen(tool),
         chain.variables,
     )
 
@@ -337,8 +337,3 @@ def _clean(t: np.ndarray) -> np.ndarray:
     t[np.abs(t) < SNAP] = 0.0
     t[3] = (0.0, 0.0, 0.0, 1.0)
     return t
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a.setflags(write=False)
-    return a

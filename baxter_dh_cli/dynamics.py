@@ -20,10 +20,6 @@ GRAVITY = (0.0, 0.0, -9.81)  # m/s², in the URDF root frame
 DEFAULT_TOLERANCE = 1e-9  # N·m (N for prismatic joints)
 
 
-def _cross(a, b):
-    return np.cross(a, b)
-
-
 def _apply(inertia_world, w):
     return np.einsum("...ij,...j->...i", inertia_world, w)
 
@@ -45,25 +41,25 @@ def rnea(types, axes, points, masses, coms, inertias, qd, qdd, gravity) -> np.nd
     for i in range(n):
         u, o = axes[..., i, :], points[..., i, :]
         r = o - prev
-        acc = acc + _cross(dw, r) + _cross(w, _cross(w, r))  # o as a point of body i-1
+        acc = acc + np.cross(dw, r) + np.cross(w, np.cross(w, r))  # o as a point of body i-1
         qdi, qddi = qd[..., i, None], qdd[..., i, None]
         if types[i] == "revolute":
-            dw = dw + u * qddi + _cross(w, u * qdi)
+            dw = dw + u * qddi + np.cross(w, u * qdi)
             w = w + u * qdi
         else:
-            acc = acc + u * qddi + 2.0 * _cross(w, u * qdi)
+            acc = acc + u * qddi + 2.0 * np.cross(w, u * qdi)
         prev = o
         rc = coms[..., i, :] - o
-        acc_c = acc + _cross(dw, rc) + _cross(w, _cross(w, rc))
+        acc_c = acc + np.cross(dw, rc) + np.cross(w, np.cross(w, rc))
         forces.append(masses[i] * acc_c)
-        moments.append(_apply(inertias[..., i, :, :], dw) + _cross(w, _apply(inertias[..., i, :, :], w)))
+        moments.append(_apply(inertias[..., i, :, :], dw) + np.cross(w, _apply(inertias[..., i, :, :], w)))
     tau = np.zeros(shape + (n,))
     f_next = np.zeros(shape + (3,))
     n_next = np.zeros(shape + (3,))
     o_next = points[..., n - 1, :]
     for i in reversed(range(n)):
         o = points[..., i, :]
-        moment = moments[i] + _cross(coms[..., i, :] - o, forces[i]) + n_next + _cross(o_next - o, f_next)
+        moment = moments[i] + np.cross(coms[..., i, :] - o, forces[i]) + n_next + np.cross(o_next - o, f_next)
         force = forces[i] + f_next
         u = axes[..., i, :]
         tau[..., i] = np.sum(u * (moment if types[i] == "revolute" else force), axis=-1)
@@ -87,10 +83,7 @@ def urdf_torques(chain, found: inertia.Bodies, q, qd, qdd, gravity) -> np.ndarra
     frames = kinematics.chain_frames(chain, q)
     axes = np.stack([f[..., :3, :3] @ j.axis for f, j in zip(frames, chain.joints, strict=False)], axis=-2)
     points = np.stack([f[..., :3, 3] for f in frames[:-1]], axis=-2)
-    child_poses = [
-        f @ kinematics.joint_motion(j, q[..., i])
-        for i, (f, j) in enumerate(zip(frames, chain.joints, strict=False))
-    ]
+    child_poses = kinematics.link_frames(chain, q, frames)[:-1]
     masses, coms, inertias = _stack_bodies(child_poses, found.links)
     types = [j.type for j in chain.joints]
     return rnea(types, axes, points, masses, coms, inertias, qd, qdd, gravity)
@@ -98,7 +91,7 @@ def urdf_torques(chain, found: inertia.Bodies, q, qd, qdd, gravity) -> np.ndarra
 
 def dh_torques(model, bodies_dh, q, qd, qdd, gravity) -> np.ndarray:
     """Inverse dynamics of the DH model with mass properties in the DH frames."""
-    frames = inertia.dh_frames(model, q)
+    frames = kinematics.dh_frames(model, q)
     n = len(model.rows)
     # The axis of joint i: z of frame i-1 (standard) or of frame i (modified), through its origin.
     axis_frames = frames[:n] if model.convention == "standard" else frames[1:]

@@ -112,13 +112,12 @@ def bodies(urdf, chain) -> Bodies:
                 notes.append(f"joint '{joint.name}' is {joint.type}: the links below it are left out")
                 continue
             stack.append((joint.child, body, pose @ origin))
-    for i, joint in enumerate(chain.joints):
+    for joint in chain.joints:
         if joint.mimic is not None:
             notes.append(
                 f"joint '{joint.name}' mimics '{joint.mimic.joint}': its torque is reported per row, "
                 f"the coupling is not applied to torques"
             )
-        del i
     return Bodies(
         tuple(sums[1:]), sums[0], tuple(tuple(m) for m in members), tuple(sorted(massless)), tuple(notes)
     )
@@ -148,7 +147,7 @@ def in_dh_frames(chain, model, found: Bodies) -> tuple[Inertial, ...]:
     n = len(chain.joints)
     zero = np.zeros(n)
     urdf_frames = kinematics.chain_frames(chain, zero)
-    dh_poses = dh_frames(model, zero)
+    dh_poses = kinematics.dh_frames(model, zero)
     out = []
     for i in range(n):
         # child link of joint i at the zero pose = joint frame i after a zero motion
@@ -156,14 +155,3 @@ def in_dh_frames(chain, model, found: Bodies) -> tuple[Inertial, ...]:
         to_dh = np.linalg.inv(dh_poses[i + 1]) @ link_pose
         out.append(found.links[i].transformed(to_dh))
     return tuple(out)
-
-
-def dh_frames(model, q) -> list[np.ndarray]:
-    """Poses of DH frames 0..n in the base link frame, for row values q (..., n)."""
-    q = np.asarray(q, dtype=float)
-    pose = np.broadcast_to(model.base, q.shape[:-1] + (4, 4))
-    frames = [pose]
-    for a in kinematics.dh_links(model, q):
-        pose = pose @ a
-        frames.append(pose)
-    return frames

@@ -34,6 +34,29 @@ def chain_frames(chain, q) -> list[np.ndarray]:
     return frames
 
 
+def link_frames(chain, q, before: list | None = None) -> list[np.ndarray]:
+    """Each moving joint's child-link frame at q (after its motion), then the tip, in the base.
+
+    ``before``: ``chain_frames(chain, q)`` where the caller has it already.
+    """
+    q = np.asarray(q, dtype=float)
+    before = chain_frames(chain, q) if before is None else before
+    moved = [
+        f @ joint_motion(j, q[..., i]) for i, (f, j) in enumerate(zip(before[:-1], chain.joints, strict=True))
+    ]
+    return [*moved, before[-1]]
+
+
+def dh_frames(model, q, start: np.ndarray | None = None) -> list[np.ndarray]:
+    """DH frames 0..n for row values q (..., n), in the base link (``start`` · base if given)."""
+    q = np.asarray(q, dtype=float)
+    pose = model.base if start is None else start @ model.base
+    frames = [np.broadcast_to(pose, q.shape[:-1] + (4, 4))]
+    for a in dh_links(model, q):
+        frames.append(frames[-1] @ a)
+    return frames
+
+
 def chain_fk(chain, q) -> np.ndarray:
     """Pose of the tip link in the base link's frame; q of every chain joint."""
     return _product(_chain_steps(chain), q, np.eye(4))

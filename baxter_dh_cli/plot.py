@@ -75,24 +75,13 @@ def save(fig, path: str | os.PathLike) -> None:
 
 def urdf_frames(chain, q_all) -> list[np.ndarray]:
     """Each moving joint's child-link frame at q (the frames RViz shows), then the tip, in the base link."""
-    before = kinematics.chain_frames(chain, q_all)
-    moved = [
-        f @ kinematics.joint_motion(j, q_all[i])
-        for i, (f, j) in enumerate(zip(before, chain.joints, strict=False))
-    ]
-    return [*moved, before[-1]]
+    return kinematics.link_frames(chain, q_all)
 
 
 def dh_frames(model, q_all, placement: np.ndarray | None = None) -> list[np.ndarray]:
     """DH frames 0..n and the tool frame at q; ``placement`` maps the model's base link to the drawing's."""
-    pose = np.eye(4) if placement is None else placement
-    pose = pose @ model.base
-    out = [pose]
-    for a in kinematics.dh_links(model, np.asarray(q_all, dtype=float)):
-        pose = pose @ a
-        out.append(pose)
-    out.append(pose @ model.tool)
-    return out
+    frames = kinematics.dh_frames(model, q_all, placement)
+    return [*frames, frames[-1] @ model.tool]
 
 
 def pose(chain, model, q_all, path, *, title: str, placement=None, model_label="DH", q_model=None) -> None:

@@ -93,13 +93,7 @@ def get(name: str, side: str) -> dh.DHModel:
         base_link=base_link,
         tip_link=f"{side}_gripper",
         rows=rows,
-        base=_frozen(base),
-        tool=_frozen(np.eye(4)),
+        base=tf.frozen(base),
+        tool=tf.frozen(np.eye(4)),
         variables=tuple(r.joint for r in rows),
     )
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a

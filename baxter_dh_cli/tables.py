@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from . import dh
+from . import transforms as tf
 from .chain import Mimic
 from .errors import InputError
 
@@ -183,8 +184,8 @@ def from_csv(
         base_link=like.base_link if like is not None else "",
         tip_link=like.tip_link if like is not None else "",
         rows=tuple(rows),
-        base=_frozen(like.base if like is not None else np.eye(4)),
-        tool=_frozen(like.tool if like is not None else np.eye(4)),
+        base=tf.frozen(like.base if like is not None else np.eye(4)),
+        tool=tf.frozen(like.tool if like is not None else np.eye(4)),
         variables=tuple(variables),
     )
 
@@ -216,10 +217,4 @@ def _matrix(value, where: str) -> np.ndarray:
     m = np.array([[_number(v, where) for v in r] for r in value])
     if not np.allclose(m[3], (0, 0, 0, 1)) or not np.allclose(m[:3, :3] @ m[:3, :3].T, np.eye(3), atol=1e-6):
         raise InputError(f"{where}: not a rigid transform (rotation not orthonormal or last row not 0 0 0 1)")
-    return _frozen(m)
-
-
-def _frozen(a) -> np.ndarray:
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a
+    return tf.frozen(m)

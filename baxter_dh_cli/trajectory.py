@@ -60,9 +60,7 @@ class Measured:
 
 def random(chain, samples: int, seed: int = 0) -> np.ndarray:
     """``samples`` uniform random configurations within the chain's limits (independent variables)."""
-    bounds = verify.sample_ranges(chain)
-    rng = np.random.default_rng(seed)
-    return rng.uniform(bounds[:, 0], bounds[:, 1], size=(samples, len(bounds)))
+    return verify.configurations(chain, samples, seed)[1:]  # as convert's, without the zero pose
 
 
 def baxter_pose(name: str, variables, side: str | None) -> np.ndarray:

@@ -132,3 +132,10 @@ def _eye_like(arr) -> np.ndarray:
     t = np.zeros(shape + (4, 4))
     t[..., 0, 0] = t[..., 1, 1] = t[..., 2, 2] = t[..., 3, 3] = 1.0
     return t
+
+
+def frozen(a) -> np.ndarray:
+    """A read-only float copy: the matrices of chains and models are values, never edited."""
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kinematics
+from . import transforms as tf
 from .errors import VerificationError
 
 DEFAULT_SAMPLES = 1000
@@ -99,12 +100,8 @@ def errors(chain, model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     trig = (np.cos(full), np.sin(full))  # shared by both products
     urdf = kinematics.chain_rows(chain, full, trig)
     dh = kinematics.dh_rows(model, full, trig)
-    diff = urdf - dh
-    position = np.sqrt(np.einsum("ij,ij->i", diff[:, :, 3], diff[:, :, 3]))
-    rotation = diff[:, :, :3].reshape(-1, 9)
-    # |R1 - R2|_F = 2 sqrt(2) sin(angle / 2): full precision for tiny angles.
-    norm = np.sqrt(np.einsum("ij,ij->i", rotation, rotation))
-    orientation = 2.0 * np.arcsin(np.clip(norm / (2.0 * np.sqrt(2.0)), 0.0, 1.0))
+    position = np.linalg.norm(urdf[:, :, 3] - dh[:, :, 3], axis=-1)
+    orientation = tf.rotation_angle(urdf, dh)
     return position.reshape(q.shape[:-1]), orientation.reshape(q.shape[:-1])
 
 

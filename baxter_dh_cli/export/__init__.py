@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from importlib import import_module
 
-# format name -> (module, file suffix); the first suffix listed for a format is its default.
+# format name -> (module, file suffix)
 FORMATS: dict[str, tuple[str, str]] = {
     "json": ("to_json", ".json"),
     "csv": ("to_csv", ".csv"),
@@ -17,16 +17,11 @@ FORMATS: dict[str, tuple[str, str]] = {
     "table": ("table", ".txt"),
 }
 ALIASES = {"md": "markdown", "tex": "latex"}
-# .m is ambiguous among the three MATLAB formats: it names rtb-matlab, as it always has.
-SUFFIXES = {
-    ".json": "json",
-    ".csv": "csv",
-    ".md": "markdown",
-    ".m": "rtb-matlab",
-    ".py": "rtb-python",
-    ".tex": "latex",
-    ".txt": "table",
-}
+# suffix -> format: the first format listed with it, so .m (shared by the three MATLAB
+# formats) names rtb-matlab, as it always has.
+SUFFIXES: dict[str, str] = {}
+for _name, (_, _suffix) in FORMATS.items():
+    SUFFIXES.setdefault(_suffix, _name)
 
 
 def format_names() -> list[str]:

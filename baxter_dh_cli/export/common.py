@@ -9,15 +9,11 @@ import sys
 from .. import __version__
 from ..errors import DHError
 
-# Human-readable outputs (tables, Markdown, LaTeX) round lengths to this (m); exact values
-# are in the JSON, CSV and scripts.
-DISPLAY_LENGTH = 1e-9
 # One DH link as the exporters' comments spell it.
 FORMULA = {
     "standard": "Rz(theta) Tz(d) Tx(a) Rx(alpha)",
     "modified": "Rx(alpha) Tx(a) Rz(theta) Tz(d)",
 }
-_NICE = {0: "0", 1: "π/2", -1: "-π/2", 2: "π", -2: "π"}
 
 
 def exact(value: float) -> str:
@@ -27,7 +23,8 @@ def exact(value: float) -> str:
 
 
 def length(value: float, digits: int = 9) -> str:
-    """A length in metres rounded for display."""
+    """A length in metres rounded for display (tables, Markdown, LaTeX): to the nanometre by
+    default; the exact values are in the JSON, CSV and scripts."""
     value = round(float(value), digits)
     if value == 0:
         return "0"
