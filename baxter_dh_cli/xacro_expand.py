@@ -313,24 +313,23 @@ def _hooks(xacro_module, access: Access, budget: _Budget, limits: Limits):
         "_eval": sa._eval,
     }
     saved_dict = {name: sa._eval_dict.get(name) for name in functions}
-    sa._eval_find = lambda pkg: package(pkg, f"$(find {urdfcheck.show(pkg)})")
-    sa._eval_env = lambda name: env(name, f"$(env {urdfcheck.show(name)})")
-    sa._eval_optenv = lambda name, default="": optenv(name, default, f"$(optenv {urdfcheck.show(name)})")
-    sa._eval = functools.partial(xacro_sandbox.subst_eval, functions=functions)
-    sa._eval_dict.update(functions)
-    xacro_module.abs_filename_spec = abs_filename_spec
-    xacro_module.parse = parse
-    xacro_module.process_include = process_include
-    xacro_module.glob = types.SimpleNamespace(glob=glob_files)
-    xacro_module.handle_macro_call = handle_macro_call
-    xacro_module.eval_text = eval_text
-    xacro_module.eval_extension = eval_extension
-    xacro_module.eval_all = eval_all
-    xacro_module.safe_eval = xacro_sandbox.safe_eval
-    xacro_module._global_symbols = xacro_sandbox.sandbox_symbols(
-        xacro_module, original["_global_symbols"], load_yaml
-    )
-    try:
+    symbols = xacro_sandbox.sandbox_symbols(xacro_module, original["_global_symbols"], load_yaml)
+    try:  # from the first swap on: whatever happens, everything is put back
+        sa._eval_find = lambda pkg: package(pkg, f"$(find {urdfcheck.show(pkg)})")
+        sa._eval_env = lambda name: env(name, f"$(env {urdfcheck.show(name)})")
+        sa._eval_optenv = lambda name, default="": optenv(name, default, f"$(optenv {urdfcheck.show(name)})")
+        sa._eval = functools.partial(xacro_sandbox.subst_eval, functions=functions)
+        sa._eval_dict.update(functions)
+        xacro_module.abs_filename_spec = abs_filename_spec
+        xacro_module.parse = parse
+        xacro_module.process_include = process_include
+        xacro_module.glob = types.SimpleNamespace(glob=glob_files)
+        xacro_module.handle_macro_call = handle_macro_call
+        xacro_module.eval_text = eval_text
+        xacro_module.eval_extension = eval_extension
+        xacro_module.eval_all = eval_all
+        xacro_module.safe_eval = xacro_sandbox.safe_eval
+        xacro_module._global_symbols = symbols
         yield budget
     finally:
         for name, value in saved_sa.items():
