@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import os
 import re
-import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -25,13 +24,11 @@ _NAME = re.compile(rb"<name>\s*([^<\s]+)\s*</name>")
 
 def package_xml_name(folder: Path) -> str | None:
     """The <name> of folder/package.xml, or None where there is none (or it is not a regular file)."""
-    path = folder / "package.xml"
-    try:
-        if not stat.S_ISREG(path.stat().st_mode):  # a FIFO or device would block or stream forever
-            return None
-        with open(path, "rb") as f:
-            data = f.read(65536)
-    except OSError:
+    from .reading import Refused, read_regular
+
+    try:  # read as every input is: a FIFO or device swapped in never blocks or streams
+        data = read_regular(folder / "package.xml", limit=1 << 20)
+    except (OSError, Refused):
         return None
     m = _NAME.search(data)
     return m.group(1).decode("utf-8", "replace") if m else None
@@ -60,6 +57,7 @@ class PackageIndex:
     ament_prefixes: list[Path] = field(default_factory=list)
     own_package: Path | None = None  # the nearest folder above the input holding a package.xml
     _cache: dict[str, Found] = field(default_factory=dict)
+    _folders: dict[Path, _FolderIndex] = field(default_factory=dict)  # walked once each
 
     @classmethod
     def build(
@@ -122,7 +120,9 @@ class PackageIndex:
                 if candidate.is_dir():
                     return Found(candidate.resolve(), origin, folder, True)
                 continue
-            hit = _search_folder(folder, name)
+            if folder not in self._folders:
+                self._folders[folder] = _FolderIndex.walk(folder)
+            hit = self._folders[folder].find(folder, name)
             if hit is not None:
                 return Found(hit[0], origin, folder, hit[1])
         return None
@@ -145,36 +145,49 @@ class PackageIndex:
         return "; ".join(parts) + " (add --package-path DIR or NAME=DIR)"
 
 
-def _search_folder(folder: Path, name: str) -> tuple[Path, bool] | None:
-    """A package called ``name`` in or below ``folder``: package.xml naming it, or a folder so named.
+@dataclass
+class _FolderIndex:
+    """The packages in and below one search folder, walked once (breadth first, sorted)."""
 
-    Returns (resolved folder, whether a package.xml names it).
-    """
-    if not folder.is_dir():
-        return None
-    if package_xml_name(folder) == name:
-        return folder.resolve(), True
-    by_name = None
-    level = [folder]
-    for _ in range(SEARCH_DEPTH):
-        nxt = []
-        for parent in level:
-            try:
-                children = sorted(p for p in parent.iterdir() if p.is_dir())
-            except OSError:
-                continue
-            for child in children:
-                if child.name.startswith("."):
+    own: str | None = None  # the name the folder's own package.xml declares
+    declared: dict[str, Path] = field(default_factory=dict)  # the first package.xml naming each
+    named: dict[str, Path] = field(default_factory=dict)  # the first folder so called
+
+    @classmethod
+    def walk(cls, folder: Path) -> _FolderIndex:
+        index = cls()
+        if not folder.is_dir():
+            return index
+        index.own = package_xml_name(folder)
+        level = [folder]
+        for _ in range(SEARCH_DEPTH):
+            nxt = []
+            for parent in level:
+                try:
+                    children = sorted(p for p in parent.iterdir() if p.is_dir())
+                except OSError:
                     continue
-                declared = package_xml_name(child)
-                if declared == name:
-                    return child.resolve(), True
-                if by_name is None and child.name == name:
-                    by_name = child
-                if declared is None:  # a package's own sub-folders hold no packages
-                    nxt.append(child)
-        level = nxt
-    return (by_name.resolve(), False) if by_name is not None else None
+                for child in children:
+                    if child.name.startswith("."):
+                        continue
+                    declared = package_xml_name(child)
+                    index.named.setdefault(child.name, child)
+                    if declared is None:  # a package's own sub-folders hold no packages
+                        nxt.append(child)
+                    else:
+                        index.declared.setdefault(declared, child)
+            level = nxt
+        return index
+
+    def find(self, folder: Path, name: str) -> tuple[Path, bool] | None:
+        """(resolved folder, whether a package.xml names it): package.xml first, then the name."""
+        if self.own == name:
+            return folder.resolve(), True
+        if name in self.declared:
+            return self.declared[name].resolve(), True
+        if name in self.named:
+            return self.named[name].resolve(), False
+        return None
 
 
 def _package_folders_around(path: Path) -> list[Path]:

@@ -299,3 +299,19 @@ def test_search_order_is_the_documented_one(tmp_path):
     assert PackageIndex.build((), input_path=robot, environ={}).locate("pkgx").folder == beside.resolve()
     described = PackageIndex.build((), input_path=robot, environ=ament).describe()
     assert described.index("AMENT_PREFIX_PATH") < described.index("beside the input")
+
+
+def test_a_package_xml_naming_the_package_beats_a_folder_so_called_and_each_folder_is_walked_once(tmp_path):
+    src = tmp_path / "src"
+    (src / "pkgx" / "urdf").mkdir(parents=True)  # called pkgx, no package.xml: the fallback
+    real = src / "repo" / "renamed"
+    real.mkdir(parents=True)
+    (real / "package.xml").write_text("<package><name>pkgx</name></package>")
+    other = src / "repo" / "other"
+    other.mkdir()
+    (other / "package.xml").write_text("<package><name>other</name></package>")
+    index = PackageIndex.build([str(src)], environ={})
+    assert index.locate("pkgx").folder == real.resolve() and index.locate("pkgx").declared
+    assert index.locate("other").folder == other.resolve()
+    assert list(index._folders) == [src]  # one walk served both lookups
+    assert PackageIndex.build([str(src / "pkgx" / "..")], environ={}).locate("urdf").declared is False
