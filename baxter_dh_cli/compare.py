@@ -16,6 +16,7 @@ link for the tool's own tables, ``base`` for ``rtb``), the URDF's root for measu
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -46,7 +47,8 @@ def deviations(model: np.ndarray, reference: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Result:
-    """Poses of model and reference in ``frame`` at configurations ``q``, and their deviations."""
+    """Poses of model and reference in ``frame`` at configurations ``q``, and their deviations
+    (computed once each: the arrays are not changed after)."""
 
     q: np.ndarray  # (N, n_vars) chain variables, rad
     model_poses: np.ndarray  # (N, 4, 4)
@@ -59,7 +61,7 @@ class Result:
     source: dict = field(default_factory=dict)
     variables: tuple[str, ...] = ()
 
-    @property
+    @functools.cached_property
     def delta(self) -> np.ndarray:
         """(N, 6) formula (5), m and rad."""
         return deviations(self.model_poses, self.reference_poses)
@@ -82,12 +84,12 @@ class Result:
     def mean_abs(self) -> np.ndarray:
         return np.abs(self.delta).mean(axis=0) * SCALE
 
-    @property
+    @functools.cached_property
     def distance(self) -> np.ndarray:
         """(N,) position distance, m."""
         return np.linalg.norm(self.model_poses[:, :3, 3] - self.reference_poses[:, :3, 3], axis=-1)
 
-    @property
+    @functools.cached_property
     def rotation(self) -> np.ndarray:
         """(N,) angle of R_referenceᵀ·R_model, rad (independent of the rpy convention)."""
         return tf.rotation_angle(self.model_poses, self.reference_poses)
