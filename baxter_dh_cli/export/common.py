@@ -22,6 +22,11 @@ def exact(value: float) -> str:
     return "0" if value == 0 else repr(value)
 
 
+def short_number(value: float) -> str:
+    """A short number for messages and comments: 1e-9, not 1e-09."""
+    return f"{value:g}".replace("e-0", "e-").replace("e+0", "e+")
+
+
 def length(value: float, digits: int = 9) -> str:
     """A length in metres rounded for display (tables, Markdown, LaTeX): to the nanometre by
     default; the exact values are in the JSON, CSV and scripts."""

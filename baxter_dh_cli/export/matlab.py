@@ -150,7 +150,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
         lines += [
             f"%   {upper}() or {upper}('selfcheck') runs the self-check: it compares this function",
             f"%   with the URDF's own {what} at {k} configurations and raises an error beyond "
-            f"{_number(samples.SELF_CHECK_TOLERANCE)};",
+            f"{common.short_number(samples.SELF_CHECK_TOLERANCE)};",
             f"%   err = {upper}('selfcheck') returns the largest difference.",
         ]
     lines += [
@@ -424,7 +424,7 @@ def _rne(model) -> list[str]:
 def _self_check(conv, fname: str, gravity) -> list[str]:
     q, poses = samples.self_check(conv)
     k, n_vars = q.shape
-    tol = _number(samples.SELF_CHECK_TOLERANCE)
+    tol = common.short_number(samples.SELF_CHECK_TOLERANCE)
     lines = [
         "function err = self_check()",
         "% Compare pose() with the URDF's own poses (from its joint origins and axes, not from",
@@ -481,8 +481,3 @@ def _self_check(conv, fname: str, gravity) -> list[str]:
 def _quote(text: str) -> str:
     """Text inside a MATLAB single-quoted format string: quotes doubled, % and \\ escaped."""
     return text.replace("'", "''").replace("%", "%%").replace("\\", "\\\\")
-
-
-def _number(value: float) -> str:
-    """A short number for messages: 1e-9, not 1e-09."""
-    return f"{value:g}".replace("e-0", "e-").replace("e+0", "e+")

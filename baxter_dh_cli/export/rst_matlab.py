@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from .. import inertia
-from . import common
+from . import common, samples
 from .common import exact
 from .names import comment, identifier, string_literal
 from .rtb_matlab import (
@@ -43,7 +43,6 @@ from .rtb_matlab import (
     TORQUE_CHECK_VARIABLES,
     VARIABLE,
     dynamics_comment,
-    has_torque_check,
     header,
     matrix,
     number,
@@ -267,7 +266,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
         pose = f"getTransform({VARIABLE}, selfcheck_q(selfcheck_k, :), {tip})"
         lines += self_check_loop(pose, "getTransform")
         temporaries += SELF_CHECK_VARIABLES
-    if has_torque_check(conv, self_check):
+    if samples.has_torque_check(conv, self_check):
         lines += ["", *torque_check_data(conv, gravity)]
         args = ", ".join(f"{v}(selfcheck_k, :)" for v in ("selfcheck_q", "selfcheck_qd", "selfcheck_qdd"))
         lines += torque_check_loop(f"inverseDynamics({VARIABLE}, {args})", "inverseDynamics")

@@ -91,12 +91,6 @@ def rne_shift(model) -> list[float] | None:
     return shift if any(shift) else None
 
 
-def has_torque_check(conv, self_check: bool) -> bool:
-    """Torques are checked where there are mass properties and some mass to move."""
-    dyn = conv.dynamics
-    return self_check and dyn is not None and any(b.m != 0 for b in dyn.inertials)
-
-
 def dynamics_comment(conv) -> list[str]:
     """Comment lines naming what was merged into the bodies and the massless links."""
     dyn = conv.dynamics
@@ -192,7 +186,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
     chain = f"{model.base_link} -> {model.tip_link}" + (f" ({conv.chain_name})" if conv.chain_name else "")
     dyn = conv.dynamics
     gravity = None if dyn is None else base_gravity(conv)
-    check_torques = has_torque_check(conv, self_check)
+    check_torques = samples.has_torque_check(conv, self_check)
     shift = None if dyn is None else rne_shift(model)
     rne_q = f"q + {SHIFT}" if shift else "q"
     lines = header(conv, command, "Robotics Toolbox for MATLAB (RTB 9.10 and 10.x) model, by baxter-dh")

@@ -148,13 +148,12 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
     ]
     dyn = conv.dynamics
     gravity = None if dyn is None else base_gravity(conv)
-    # robot.rne refuses a robot without any mass: then there are no torques to check.
-    check_torques = self_check and dyn is not None and any(b.m != 0 for b in dyn.inertials)
+    check_torques = samples.has_torque_check(conv, self_check)
     if self_check:
-        k = len(samples.self_check(conv)[0])
+        k, tol = len(samples.self_check(conv)[0]), common.short_number(samples.SELF_CHECK_TOLERANCE)
         doc += [
             "Either way the self-check runs first: robot.fkine must reproduce the URDF's own poses",
-            f"at {k} configurations to {_number(samples.SELF_CHECK_TOLERANCE)}, or it raises RuntimeError"
+            f"at {k} configurations to {tol}, or it raises RuntimeError"
             + ("; so must robot.rne" if check_torques else "."),
         ]
         if check_torques:
@@ -306,10 +305,6 @@ def _self_check(conv, gravity) -> list[str]:
         "self_check()",
     ]
     return lines
-
-
-def _number(value: float) -> str:
-    return f"{value:g}".replace("e-0", "e-").replace("e+0", "e+")
 
 
 def _dynamics_doc(conv, gravity) -> list[str]:

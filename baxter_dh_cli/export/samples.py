@@ -51,3 +51,10 @@ def torque_self_check(conv, gravity) -> tuple[np.ndarray, np.ndarray, np.ndarray
     rows = (chain.expand(q), chain.expand(qd) - zero, chain.expand(qdd) - zero)
     tau = dynamics.urdf_torques(chain, conv.dynamics.bodies, *rows, gravity)
     return q, qd, qdd, tau
+
+
+def has_torque_check(conv, self_check: bool) -> bool:
+    """Torques are checked where there are mass properties and some mass to move (a toolbox's
+    rne refuses a robot without any)."""
+    dyn = conv.dynamics
+    return self_check and dyn is not None and any(b.m != 0 for b in dyn.inertials)
