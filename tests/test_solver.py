@@ -649,8 +649,8 @@ _VEC = st.lists(_COORD, min_size=3, max_size=3).map(np.array)
 @settings(max_examples=400, deadline=None)
 @given(p=_VEC, u=_VEC, q=_VEC, v=_VEC)
 def test_common_normal_in_integers_is_the_rational_one_bit_for_bit(p, u, q, v):
-    cross = np.cross(u, v)
-    assume(np.any(cross != 0) and np.isfinite(cross).all())
+    # Where the solver uses it: lines not (nearly) parallel.
+    assume(np.linalg.norm(np.cross(u, v)) > dh.PARALLEL_TOL * np.linalg.norm(u) * np.linalg.norm(v))
     from fractions import Fraction
 
     U, V = [Fraction(float(x)) for x in u], [Fraction(float(x)) for x in v]
