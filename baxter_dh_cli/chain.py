@@ -63,6 +63,12 @@ class Chain:
         """Names of the independent joints (no <mimic>): the model's variables, in chain order."""
         return tuple(j.name for j in self.joints if j.mimic is None)
 
+    def expand_rates(self, rates) -> np.ndarray:
+        """Velocities or accelerations of every chain joint from the independent ones: a mimic
+        row moves at its multiplier times its master's rate (the offsets drop out)."""
+        rates = np.asarray(rates, dtype=float)
+        return self.expand(rates) - self.expand(np.zeros_like(rates))
+
     def master(self, joint: Joint) -> Joint | None:
         """The chain joint a mimic joint follows, or None (independent, or master outside the chain)."""
         return None if joint.mimic is None else self._by_name().get(joint.mimic.joint)
@@ -167,8 +173,9 @@ class Tree:
         return [Candidate(self.root, leaf, moving) for moving, (leaf, _) in maximal.items()]
 
 
-def _origin(joint) -> np.ndarray:
-    return np.eye(4) if joint.origin is None else np.array(joint.origin, dtype=float)
+def urdf_origin(element) -> np.ndarray:
+    """A yourdfpy joint's (or inertial's) origin as a 4x4 array; identity where it has none."""
+    return np.eye(4) if element.origin is None else np.array(element.origin, dtype=float)
 
 
 def _qlim(joint) -> tuple[float, float] | None:
@@ -250,7 +257,7 @@ def extract(urdf, base: str | None = None, tip: str | None = None) -> Chain:
     fixed: list[str] = []
     for j in joints:
         if j.type == "fixed":
-            pending = pending @ _origin(j)
+            pending = pending @ urdf_origin(j)
             fixed.append(j.name)
             continue
         if j.type not in MOVING:
@@ -266,7 +273,7 @@ def extract(urdf, base: str | None = None, tip: str | None = None) -> Chain:
                 name=j.name,
                 type="prismatic" if j.type == "prismatic" else "revolute",
                 urdf_type=j.type,
-                origin=tf.frozen(pending @ _origin(j)),
+                origin=tf.frozen(pending @ urdf_origin(j)),
                 axis=tf.frozen(axis),
                 qlim=_qlim(j),
                 parent=j.parent,

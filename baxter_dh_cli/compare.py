@@ -148,7 +148,7 @@ def fixed_transform(urdf, from_link: str, to_link: str) -> np.ndarray:
                     f"links '{from_link}' and '{to_link}' are joined by the moving joint '{j.name}': "
                     f"the frames of a comparison must be fixed to each other"
                 )
-            t = t @ (np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float))
+            t = t @ chain_mod.urdf_origin(j)
         return t
 
     return tf.inverse(pose(up_from[common:])) @ pose(up_to[common:])

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import inertia, kinematics
+from .chain import Tree, urdf_origin
 from .errors import VerificationError
 
 GRAVITY = (0.0, 0.0, -9.81)  # m/s², in the URDF root frame
@@ -103,12 +104,10 @@ def dh_torques(model, bodies_dh, q, qd, qdd, gravity) -> np.ndarray:
 
 def gravity_in_base(urdf, chain, gravity=GRAVITY) -> np.ndarray:
     """The gravity vector in the chain's base frame (root frame value, joints above at zero)."""
-    from .chain import Tree
-
     tree = Tree(urdf)
     rot = np.eye(3)
     for joint in tree.path(tree.root, chain.base_link):
-        origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, dtype=float)
+        origin = urdf_origin(joint)
         rot = rot @ origin[:3, :3]
     return rot.T @ np.asarray(gravity, dtype=float)
 
@@ -136,10 +135,7 @@ def states(chain, samples: int, seed: int = 0):
     rng = np.random.default_rng(seed + 1)
     qd_vars = rng.uniform(-2.0, 2.0, size=q_vars.shape)
     qdd_vars = rng.uniform(-2.0, 2.0, size=q_vars.shape)
-    full = chain.expand(q_vars)
-    # Velocities and accelerations of mimic rows follow their masters (offsets drop out).
-    zero = chain.expand(np.zeros_like(q_vars))
-    return full, chain.expand(qd_vars) - zero, chain.expand(qdd_vars) - zero
+    return chain.expand(q_vars), chain.expand_rates(qd_vars), chain.expand_rates(qdd_vars)
 
 
 def check(urdf, chain, model, samples=1000, seed=0, gravity=GRAVITY, tolerance=DEFAULT_TOLERANCE):

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kinematics
-from .chain import MOVING, Tree, mimic_of
+from .chain import MOVING, Tree, mimic_of, urdf_origin
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,7 +64,7 @@ def link_inertial(link) -> Inertial | None:
     inertial = link.inertial
     if inertial is None or inertial.mass is None:
         return None
-    origin = np.eye(4) if inertial.origin is None else np.asarray(inertial.origin, dtype=float)
+    origin = urdf_origin(inertial)
     inertia = np.zeros((3, 3)) if inertial.inertia is None else np.asarray(inertial.inertia, dtype=float)
     return Inertial(float(inertial.mass), np.zeros(3), inertia).transformed(origin)
 
@@ -95,7 +95,7 @@ def bodies(urdf, chain) -> Bodies:
         else:
             sums[body] = sums[body] + inertial.transformed(pose)
         for joint in tree.children[name]:
-            origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, dtype=float)
+            origin = urdf_origin(joint)
             if joint.name in chain_joints:
                 stack.append((joint.child, chain_joints[joint.name] + 1, np.eye(4)))
                 continue

@@ -46,9 +46,7 @@ def torque_self_check(conv, gravity) -> tuple[np.ndarray, np.ndarray, np.ndarray
     qd = rng.uniform(-2.0, 2.0, size=q.shape)
     qdd = rng.uniform(-2.0, 2.0, size=q.shape)
     chain = conv.chain
-    # Rates of mimic rows follow their masters; expand() adds the offsets, which rates lack.
-    zero = chain.expand(np.zeros_like(q))
-    rows = (chain.expand(q), chain.expand(qd) - zero, chain.expand(qdd) - zero)
+    rows = (chain.expand(q), chain.expand_rates(qd), chain.expand_rates(qdd))
     tau = dynamics.urdf_torques(chain, conv.dynamics.bodies, *rows, gravity)
     return q, qd, qdd, tau
 
