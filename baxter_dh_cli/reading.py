@@ -97,15 +97,12 @@ def decode(data: bytes, label: str) -> str:
     if not data.strip():
         raise InputError(f"{label}: the file is empty")
     body = data.rstrip(b"\x00")
-    if not body.strip() or b"\x00" in body[:65536]:
+    if not body.strip() or b"\x00" in body:  # (a NUL character can only come from a 0 byte)
         raise InputError(f"{label}: binary data, not a URDF or xacro file")
     try:
-        text = body.decode("utf-8-sig")
+        return body.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         raise InputError(f"{label}: not UTF-8 text (byte {e.start})") from None
-    if "\x00" in text:
-        raise InputError(f"{label}: binary data, not a URDF or xacro file")
-    return text
 
 
 def display_path(path: str) -> str:
