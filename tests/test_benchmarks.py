@@ -40,3 +40,11 @@ def test_profile_times_every_stage():
     assert "of the dependencies; target < 1/6" in last and last.startswith(
         "ok" if r.returncode == 0 else "MISS"
     )
+
+
+def test_scaling_reports_both_stages():
+    r = subprocess.run([sys.executable, "benchmarks/scaling.py"], cwd=REPO, capture_output=True, text=True)
+    assert r.returncode in (0, 1), r.stderr
+    lines = r.stdout.splitlines()
+    assert [s.split()[0] for s in lines] == ["urdfcheck.check", "load.parse"]
+    assert all("(target <= 2)" in s for s in lines)
