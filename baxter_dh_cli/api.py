@@ -44,6 +44,7 @@ class Conversion:
     dynamics: Dynamics | None = None
     placement: str = "conventional"  # dh.PLACEMENTS
     idealisation: Idealisation | None = None  # rounded angles made exact (None: as written)
+    calibration: dict | None = None  # the JSON calibration block, for a calibrated chain
 
     @property
     def notices(self) -> tuple[str, ...]:
@@ -235,6 +236,32 @@ def convert_chain(
         dyn = Dynamics(dyn.inertials, dyn.bodies, dyn_report, dyn.gravity)
     lap("dynamics")
     return Conversion(source, the_chain, chain_name, model, report, dyn, r.placement, idealisation)
+
+
+def convert_given_chain(
+    source: load.Source,
+    urdf: yourdfpy.URDF,
+    the_chain: chain_mod.Chain,
+    request: Request | None = None,
+    *,
+    chain_name: str | None = None,
+    calibration: dict | None = None,
+    **fields: Any,
+) -> Conversion:
+    """Solve and verify a chain made elsewhere (a calibrated one), exactly as given: no
+    rounded angle is idealised (its numbers are fitted, not written by a person)."""
+    r = request_of(request, **fields)
+    with naming(source.label):
+        model = numbers.written(dh.solve(the_chain, r.convention, r.placement))
+        _refuse_far(model)
+    report = None
+    if r.verify_model:
+        report = verify.check(the_chain, model, samples=r.samples, seed=r.seed, tolerance=r.tolerance)
+    with naming(source.label):
+        dyn = dynamics_of(urdf, the_chain, model, r.gravity)
+    return Conversion(
+        source, the_chain, chain_name, model, report, dyn, r.placement, None, calibration=calibration
+    )
 
 
 def solve_chain(

@@ -66,3 +66,8 @@ class SandboxFileError(XacroSandboxError):
 
 class SandboxEnvError(XacroSandboxError):
     """A description asked for an environment variable that ``--allow-env`` does not name."""
+
+
+class CalibrationError(ConversionError):
+    """A calibration that cannot be trusted: too few or badly spread poses, no convergence, a
+    residual far above the noise (a wrong chain, unit or column)."""

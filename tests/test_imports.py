@@ -132,7 +132,7 @@ def test_the_walk_sees_relative_local_and_absolute_imports(tmp_path):
 FLOORS = (
     ("errors", "defaults", "messages", "output", "schema", "robots"),
     ("source",),
-    ("model",),
+    ("model", "calibration"),
     ("tables",),
     ("api", "listing"),
     ("export",),

@@ -56,6 +56,7 @@ class Measured:
     q: np.ndarray
     poses: np.ndarray
     lines: tuple[int, ...]  # the CSV line of each row
+    orientation: bool = True  # False: points alone (``points=True``, no orientation columns)
 
 
 def random(chain, samples: int, seed: int = 0) -> np.ndarray:
@@ -138,7 +139,7 @@ def _split_unit(column: str) -> tuple[str, str | None]:
 class _Header:
     """Columns of a joint-angle / measured-pose CSV: what each one is and its unit factor."""
 
-    def __init__(self, path, header, variables, pose: bool):
+    def __init__(self, path, header, variables, pose: bool, points: bool = False):
         self.path = path
         self.joints: dict[str, tuple[int, float]] = {}
         self.pose: dict[str, tuple[int, float]] = {}
@@ -189,7 +190,8 @@ class _Header:
                 raise InputError(
                     f"{path}:{first}: give the orientation as roll pitch yaw or as qx qy qz qw, not both"
                 )
-            if len(rpy) != 3 and len(quat) != 4:
+            self.orientation = bool(rpy or quat)
+            if len(rpy) != 3 and len(quat) != 4 and not (points and not self.orientation):
                 raise InputError(
                     f"{path}:{first}: the measured orientation needs roll pitch yaw or qx qy qz qw"
                 )
@@ -227,13 +229,21 @@ def read_joints(path, variables) -> np.ndarray:
     return _values(path, rows, h.joints, variables)
 
 
-def read_measured(path, variables) -> Measured:
-    """Joint angles (rad) and measured tip poses (4x4, m) of every CSV row."""
+def read_measured(path, variables, points: bool = False) -> Measured:
+    """Joint angles (rad) and measured tip poses (4x4, m) of every CSV row.
+
+    ``points``: the orientation columns may be left out (points alone: the rotations are then
+    the identity, and ``orientation`` False).
+    """
     variables = list(variables)
     header, rows = _records(path)
-    h = _Header(path, header, variables, pose=True)
+    h = _Header(path, header, variables, pose=True, points=points)
     q = _values(path, rows, h.joints, variables)
     xyz = _values(path, rows, h.pose, ("x", "y", "z"))
+    if not h.orientation:
+        poses = np.broadcast_to(np.eye(4), (len(rows), 4, 4)).copy()
+        poses[:, :3, 3] = xyz
+        return Measured(q, poses, tuple(line for line, _ in rows), orientation=False)
     if h.quaternion:
         quat = _values(path, rows, h.pose, ("qx", "qy", "qz", "qw"))
         norm = np.linalg.norm(quat, axis=1)

@@ -43,6 +43,7 @@ def _main(
     """Exact Denavit-Hartenberg tables from URDF/xacro."""
 
 
+from baxter_dh_cli.cli import calibrate as calibrate_cmd  # noqa: E402
 from baxter_dh_cli.cli import chains as chains_cmd  # noqa: E402
 from baxter_dh_cli.cli import compare as compare_cmd  # noqa: E402
 from baxter_dh_cli.cli import convert as convert_cmd  # noqa: E402
@@ -52,6 +53,7 @@ app.command()(chains_cmd.chains)
 
 app.command("compare")(compare_cmd.compare)
 app.command("plot")(compare_cmd.plot)
+app.command("calibrate")(calibrate_cmd.calibrate)
 
 
 def main() -> None:

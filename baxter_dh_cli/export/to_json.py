@@ -60,6 +60,8 @@ def document(conv) -> dict:
         "variables": list(model.variables),
         "verification": verification(conv.report),
     }
+    if getattr(conv, "calibration", None) is not None:
+        doc["calibration"] = conv.calibration
     dyn = getattr(conv, "dynamics", None)
     if dyn is not None and dyn.report is not None:
         doc["dynamics_verification"] = dynamics_verification(dyn.report)

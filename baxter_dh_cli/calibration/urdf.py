@@ -1,0 +1,76 @@
+"""The corrected description: the input URDF (xacro expanded) with the chain's joint origins
+replaced by the calibrated ones, every other byte as it was.
+
+Each moving joint's ``<origin>`` becomes origin · C · Z(Δq): its correction and its encoder
+zero folded into the rotation (a prismatic joint's into the translation). The measurement frame
+and the marker are not part of a robot description: they stay in the calibration block.
+"""
+
+from __future__ import annotations
+
+import re
+from xml.sax.saxutils import escape, quoteattr
+
+import numpy as np
+
+from baxter_dh_cli.errors import CalibrationError
+from baxter_dh_cli.model import chain as chain_mod
+from baxter_dh_cli.model import transforms as tf
+
+
+def origins(urdf, model, x) -> dict[str, np.ndarray]:
+    """joint name -> its calibrated URDF origin (4x4), for every moving joint of the chain."""
+    joints = {j.name: j for j in urdf.robot.joints}
+    out = {}
+    for joint, corrected in zip(model.chain.joints, model.origins(x), strict=True):
+        # the chain's origin folds the fixed joints before it in: origin_chain = pending · own
+        pending = np.asarray(joint.origin) @ tf.inverse(chain_mod.urdf_origin(joints[joint.name]))
+        out[joint.name] = tf.inverse(pending) @ corrected
+    return out
+
+
+def number(v: float) -> str:
+    """The shortest text that reads back as the same float (a calibration is kept to the bit)."""
+    text = repr(float(v))
+    return "0" if text in ("0.0", "-0.0") else text
+
+
+def origin_element(t: np.ndarray) -> str:
+    xyz = " ".join(number(v) for v in t[:3, 3])
+    rpy = " ".join(number(v) for v in tf.rpy_from_matrix(t))
+    return f'<origin xyz="{xyz}" rpy="{rpy}"/>'
+
+
+def corrected(text: str, new_origins: dict[str, np.ndarray], label: str) -> str:
+    """``text`` with each named joint's <origin> replaced (inserted where it has none)."""
+    for name, t in new_origins.items():
+        opening = _joint_start(text, name)
+        if opening is None:
+            raise CalibrationError(f"{label}: joint '{name}' not found in the expanded URDF text")
+        start, head_end = opening
+        end = text.find("</joint>", head_end)
+        if text[head_end - 2 : head_end] == "/>" or end < 0:
+            raise CalibrationError(f"{label}: joint '{name}': an empty <joint/> element")
+        body = text[head_end:end]
+        element = origin_element(t)
+        found = re.search(r"<origin\b[^>]*?(/>|>\s*</origin\s*>)", body)
+        if found is None:
+            body = "\n    " + element + body
+        else:
+            body = body[: found.start()] + element + body[found.end() :]
+        text = text[:head_end] + body + text[end:]
+    return text
+
+
+def _joint_start(text: str, name: str) -> tuple[int, int] | None:
+    """(start, end) of the opening tag of <joint name="name">."""
+    names = {
+        quoteattr(name),
+        "'" + escape(name, {"'": "&apos;"}) + "'",
+        '"' + escape(name, {'"': "&quot;"}) + '"',
+    }
+    for m in re.finditer(r"<joint\b[^>]*>", text):
+        attrs = m.group(0)
+        if any(re.search(r"\bname\s*=\s*" + re.escape(n), attrs) for n in names):
+            return m.start(), m.end()
+    return None
