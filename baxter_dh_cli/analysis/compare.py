@@ -212,7 +212,21 @@ def resolve_table(spec, side: str | None, convention: str, like: dh.DHModel) -> 
                 f"--dh {text}: neither a built-in table ({', '.join(references.NAMES)}) nor a .json/.csv file"
             )
     model = tables.read(text, convention, like)
-    return model, {"label": text, "convention": model.convention}
+    return model, {"label": text, "convention": model.convention, **_calibrated(text)}
+
+
+def _calibrated(path: str) -> dict:
+    """{"calibrated": True} for a JSON table ``calibrate`` wrote: its base is the measurement
+    frame's, so measured poses compare with it in its own frame."""
+    if not path.lower().endswith(".json"):
+        return {}
+    import json
+
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError):  # tables.read read it: this cannot fail after it
+        return {}
+    return {"calibrated": True} if isinstance(doc, dict) and isinstance(doc.get("calibration"), dict) else {}
 
 
 def _csv(table) -> bool:
@@ -322,10 +336,13 @@ def run(
     if measured is not None:
         data = trajectory.read_measured(measured, ch.variables)
         q, configurations_info = data.q, {"kind": "measured", "path": str(measured)}
-        frame = frame or chain_mod.Tree(s.urdf).root
+        if not (model_info is not None and model_info.get("calibrated")):
+            frame = frame or chain_mod.Tree(s.urdf).root
     elif q is None:
         raise InputError("no configurations")
     table_link = (model_table.base_link or ch.base_link) if model_table is not None else ch.base_link
+    if measured is not None and model_info is not None and model_info.get("calibrated") and frame is None:
+        frame = table_link  # a calibrated table maps the measurement frame: the log's own
     frame = frame or table_link
     urdf_poses = fixed_transform(s.urdf, frame, ch.base_link) @ kinematics.chain_fk(ch, ch.expand(q))
     urdf_info = {

@@ -46,6 +46,7 @@ POSES = {
 ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0, "mrad": 1e-3}
 LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
 IGNORED = ("t", "time", "stamp", "index", "sample")
+POSE_COLUMNS = {"x", "y", "z", "roll", "pitch", "yaw", "qx", "qy", "qz", "qw"}
 _UNIT = re.compile(r"^(?P<name>.*?)(?:_(?P<u1>[a-z]+)|\s*[\[(]\s*(?P<u2>[a-z]+)\s*[\])])$", re.IGNORECASE)
 
 
@@ -145,13 +146,24 @@ class _Header:
         self.pose: dict[str, tuple[int, float]] = {}
         index_names = {f"q{i + 1}": v for i, v in enumerate(variables)}
         styles = set()
+        # Joints named like pose columns (a gantry's x, y, z): with q1..qn naming the joints,
+        # those names are the pose's.
+        by_index = pose and any(
+            raw.strip().lower() in index_names or _split_unit(raw)[0].lower() in index_names
+            for _, raw in header
+        )
         for col, (line, raw) in enumerate(header):
             where = f"{path}:{line}: column {raw!r}"
             name, unit = raw, None
             if raw not in variables and raw.lower() not in index_names:
                 name, unit = _split_unit(raw)
+            as_pose = by_index and (
+                raw.lower() in POSE_COLUMNS or _split_unit(raw)[0].lower() in POSE_COLUMNS
+            )
+            if as_pose:
+                name, unit = (raw, None) if raw.lower() in POSE_COLUMNS else _split_unit(raw)
             key = name.lower()
-            if name in variables or key in index_names:
+            if not as_pose and (name in variables or key in index_names):
                 var = name if name in variables else index_names[key]
                 styles.add("names" if name in variables else "q-index")
                 self._put(self.joints, var, col, _factor(unit, ANGLE_UNITS, "rad", where), where)
