@@ -4,6 +4,10 @@ replaced by the calibrated ones, every other byte as it was.
 Each moving joint's ``<origin>`` becomes origin · C · Z(Δq): its correction and its encoder
 zero folded into the rotation (a prismatic joint's into the translation). The measurement frame
 and the marker are not part of a robot description: they stay in the calibration block.
+
+An ``<axis>`` not of unit length is written as the unit vector the tool reads (URDF readers
+differ on those: yourdfpy moves a prismatic joint by q times the written length), so every
+reader predicts what the table does.
 """
 
 from __future__ import annotations
@@ -41,8 +45,22 @@ def origin_element(t: np.ndarray) -> str:
     return f'<origin xyz="{xyz}" rpy="{rpy}"/>'
 
 
-def corrected(text: str, new_origins: dict[str, np.ndarray], label: str) -> str:
-    """``text`` with each named joint's <origin> replaced (inserted where it has none)."""
+def axes(urdf, model) -> dict[str, np.ndarray]:
+    """joint name -> unit axis, for the chain's joints whose <axis> is written longer or shorter."""
+    joints = {j.name: j for j in urdf.robot.joints}
+    out = {}
+    for joint in model.chain.joints:
+        written = joints[joint.name].axis
+        if written is not None and abs(float(np.linalg.norm(written)) - 1.0) > 1e-15:
+            out[joint.name] = np.asarray(joint.axis)
+    return out
+
+
+def corrected(
+    text: str, new_origins: dict[str, np.ndarray], label: str, unit_axes: dict[str, np.ndarray] | None = None
+) -> str:
+    """``text`` with each named joint's <origin> replaced (inserted where it has none), and its
+    <axis> where ``unit_axes`` names it."""
     for name, t in new_origins.items():
         opening = _joint_start(text, name)
         if opening is None:
@@ -58,6 +76,9 @@ def corrected(text: str, new_origins: dict[str, np.ndarray], label: str) -> str:
             body = "\n    " + element + body
         else:
             body = body[: found.start()] + element + body[found.end() :]
+        if unit_axes and name in unit_axes:
+            axis = " ".join(number(v) for v in unit_axes[name])
+            body = re.sub(r"(<axis\b[^>]*?\bxyz\s*=\s*)([\"'])[^\"']*\2", rf'\g<1>"{axis}"', body, count=1)
         text = text[:head_end] + body + text[end:]
     return text
 

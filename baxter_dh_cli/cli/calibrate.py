@@ -235,7 +235,10 @@ def _run(
     urdf_text = None
     if urdf_out is not None:
         urdf_text = urdf_mod.corrected(
-            source.urdf, urdf_mod.origins(urdf, result.model, result.x), source.label
+            source.urdf,
+            urdf_mod.origins(urdf, result.model, result.x),
+            source.label,
+            urdf_mod.axes(urdf, result.model),
         )
     if plot_path is not None:
         from baxter_dh_cli.analysis import calibration_plot

@@ -1,0 +1,107 @@
+"""``calibrate`` on several robots: a perturbed twin measured by a tracker, calibrated from 60
+poses, must predict 40 held-out poses at the noise level (for poses and for points alone).
+
+The truth is yourdfpy's forward kinematics of the perturbed URDF (tests/calibration_cases.py);
+the predictions are the calibrated JSON table's own FK (read back as ``compare --dh`` reads it),
+the corrected URDF's FK in yourdfpy, and ``compare --measured`` on the calibrated table.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+
+import numpy as np
+import pytest
+from calibration_cases import CASES, FIT, NOISE_MM, NOISE_MRAD, errors, make_log, simulation
+from typer.testing import CliRunner
+
+from baxter_dh_cli.cli import app
+from baxter_dh_cli.model import kinematics
+from baxter_dh_cli.tables import read as tables
+
+runner = CliRunner()
+# Held out, a calibrated model is the noise and a little estimation error: within 1.6 times it.
+WITHIN = 1.6
+
+
+def _calibrate(case, tmp_path, points: bool, *extra: str):
+    sim = simulation(case)
+    log = tmp_path / ("points.csv" if points else "poses.csv")
+    log.write_text(make_log.csv_text(sim, range(FIT), points=points))
+    out = tmp_path / "calibrated.json"
+    r = runner.invoke(app, ["calibrate", *case.argv, "-m", str(log), "-n", "50", "-o", str(out), *extra])
+    assert r.exit_code == 0, r.stderr
+    return sim, json.loads(out.read_text()), out, r
+
+
+def _predict(table_path, readings) -> np.ndarray:
+    table = tables.read(table_path)
+    return kinematics.dh_fk(table, readings)
+
+
+@pytest.fixture(params=CASES, ids=[c.name for c in CASES])
+def case(request):
+    if not (request.param.path is None or request.param.path.is_file()):
+        pytest.fail(f"{request.param.path}: missing (pybullet is a test dependency)")
+    return request.param
+
+
+def test_poses_held_out_at_the_noise_level(case, tmp_path):
+    urdf_out = tmp_path / "calibrated.urdf"
+    sim, doc, out, r = _calibrate(case, tmp_path, False, "--urdf-out", str(urdf_out))
+    cal = doc["calibration"]
+    held = range(FIT, 100)
+    position, orientation = errors(_predict(out, sim.readings[FIT:]), sim.poses[FIT:])
+    assert position < WITHIN * NOISE_MM and orientation < WITHIN * NOISE_MRAD, (position, orientation)
+    assert cal["before"]["rms_mm"] > 10 * position  # the perturbation was worth calibrating
+    assert cal["poses"] == FIT and cal["validation"]["method"] == "5-fold cross-validation"
+    assert cal["validation"]["rms_mm"] < WITHIN * NOISE_MM
+    assert cal["after"]["rms_mm"] < NOISE_MM and cal["after"]["outliers"] == []
+    assert 1 <= cal["condition"] < 100
+    assert all(p["std"] > 0 for p in cal["parameters"])
+    # The corrected URDF in yourdfpy, with the measurement frame and the marker: the same poses.
+    import yourdfpy
+
+    robot = yourdfpy.URDF.load(io.StringIO(urdf_out.read_text()), load_meshes=False, build_scene_graph=True)
+    w, x = np.array(cal["measurement_frame"]), np.array(cal["marker"])
+    variables = [n for n in sim.variables]
+    poses = []
+    for q in sim.readings[FIT:]:
+        robot.update_cfg(dict(zip(variables, q, strict=True)))
+        poses.append(w @ robot.get_transform(frame_to=case.tip, frame_from=case.base) @ x)
+    poses = np.array(poses)
+    assert errors(poses, _predict(out, sim.readings[FIT:]))[0] < 1e-6  # the table, to a nm
+    assert errors(poses, sim.poses[FIT:])[0] < WITHIN * NOISE_MM
+    # ... and it converts exactly.
+    again = runner.invoke(
+        app, ["convert", str(urdf_out), "--base", case.base, "--tip", case.tip, "-f", "json"]
+    )
+    assert again.exit_code == 0, again.stderr
+    assert json.loads(again.stdout)["verification"]["passed"]
+    # compare --measured works on the calibrated table, in the log's own frame.
+    held_log = tmp_path / "held.csv"
+    held_log.write_text(make_log.csv_text(sim, held))
+    cmp = runner.invoke(
+        app, ["compare", *case.argv, "--dh", str(out), "--measured", str(held_log), "-f", "json"]
+    )
+    assert cmp.exit_code == 0, cmp.stderr
+    found = json.loads(cmp.stdout)
+    assert found["mean_position_mm"] < WITHIN * NOISE_MM and found["samples"] == 40
+
+
+def test_points_held_out_at_the_noise_level(case, tmp_path):
+    sim, doc, out, r = _calibrate(case, tmp_path, True)
+    cal = doc["calibration"]
+    predicted = _predict(out, sim.readings[FIT:])
+    miss = np.linalg.norm(predicted[:, :3, 3] - sim.poses[FIT:, :3, 3], axis=1) * 1e3
+    position = float(np.sqrt(np.mean(miss**2)))
+    assert position < WITHIN * NOISE_MM, position
+    assert cal["after"]["rms_mrad"] is None and cal["validation"]["rms_mrad"] is None
+    # A point has no orientation: the marker's can't be fixed, and is said to be unidentifiable.
+    held = {u["name"]: u["reason"] for u in cal["unidentifiable"]}
+    for c in ("rx", "ry", "rz"):
+        assert held[f"marker.{c}"] == "points carry no orientation"
+    assert not any(p["name"].startswith("marker.r") for p in cal["parameters"])
+    assert np.allclose(np.array(cal["marker"])[:3, :3], np.eye(3))
+    assert "unidentifiable" in r.stderr
