@@ -261,7 +261,9 @@ def read_measured(path, variables, points: bool = False) -> Measured:
         norm = np.linalg.norm(quat, axis=1)
         bad = np.flatnonzero(np.abs(norm - 1.0) > 1e-3)
         if bad.size:
-            raise InputError(f"{path}:{rows[bad[0]][0]}: quaternion norm {norm[bad[0]]:.6g}, expected 1")
+            raise InputError(
+                f"{path}:{rows[bad[0]][0]}: quaternion norm {norm[bad[0]]:.6g}, expected 1: not a rotation"
+            )
         rot = quaternion_matrix(quat / norm[:, None])
     else:
         rpy = _values(path, rows, h.pose, ("roll", "pitch", "yaw"))
