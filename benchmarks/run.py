@@ -176,7 +176,16 @@ def bench_verify(rounds: int) -> list[tuple]:
     ]
 
 
+def bench_calibrate(rounds: int) -> list[tuple]:
+    """benchmarks/calibrate.py's figures: seconds beyond convert, not ratios."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import calibrate
+
+    return calibrate.measure(rounds)
+
+
 BENCHMARKS = {"convert": bench_convert, "help": bench_help, "batch": bench_batch, "verify": bench_verify}
+BENCHMARKS["calibrate"] = bench_calibrate
 
 
 def machine() -> str:
