@@ -205,7 +205,74 @@ def latex_file(ws: Workspace) -> str:
     return fence("latex", excerpt(ws.file("baxter_left.tex"), [(r"^% standard DH", r"^\\end\{tabular\}")]))
 
 
+# --- docs/calibration.md: from the example log to a calibrated .m file ------------------------
+
+CAL_LOGS = ("baxter_left.csv", "baxter_left_held_out.csv")
+CALIBRATE = (
+    "calibrate", "--chain", "left", "--measured", "baxter_left.csv",
+    "-o", "baxter_left_calibrated.m", "--urdf-out", "baxter_calibrated.urdf",
+)  # fmt: skip
+CALIBRATE_JSON = (
+    "calibrate",
+    "--chain",
+    "left",
+    "-m",
+    "baxter_left.csv",
+    "-q",
+    "-o",
+    "baxter_left_calibrated.json",
+)
+COMPARE_HELD_OUT = (
+    "compare", "--chain", "left", "--dh", "baxter_left_calibrated.json",
+    "--measured", "baxter_left_held_out.csv",
+)  # fmt: skip
+
+
+def _calibration_logs(ws: Workspace) -> None:
+    for name in CAL_LOGS:
+        shutil.copyfile(REPO / "fixtures" / "calibration" / name, ws.folder / name)
+
+
+def calibrate_run(ws: Workspace) -> str:
+    _calibration_logs(ws)
+    return console(("baxter-dh " + " ".join(CALIBRATE), ws.run(*CALIBRATE).stderr))
+
+
+def calibrate_json(ws: Workspace) -> str:
+    import json
+
+    _calibration_logs(ws)
+    ws.run(*CALIBRATE_JSON)
+    block = json.loads(ws.file("baxter_left_calibrated.json"))["calibration"]
+    shown = _rounded(dict(block))  # 6 digits: the last ones are the arithmetic's
+    shown["parameters"] = shown["parameters"][:3] + ["..."]
+    shown["unidentifiable"] = shown["unidentifiable"][:2] + ["..."]
+    from baxter_dh_cli.export.to_json import dumps
+
+    text = dumps({"calibration": shown}).replace('"..."', "...")
+    return fence("json", text)
+
+
+def _rounded(value):
+    if isinstance(value, float):
+        return float(f"{value:.6g}")
+    if isinstance(value, list):
+        return [_rounded(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _rounded(v) for k, v in value.items()}
+    return value
+
+
+def calibrate_compare(ws: Workspace) -> str:
+    _calibration_logs(ws)
+    ws.run(*CALIBRATE_JSON)
+    return console(("baxter-dh " + " ".join(COMPARE_HELD_OUT), ws.run(*COMPARE_HELD_OUT).stderr))
+
+
 QUOTES = {
+    "calibrate-run": ("calibration.md", calibrate_run),
+    "calibrate-json": ("calibration.md", calibrate_json),
+    "calibrate-compare": ("calibration.md", calibrate_compare),
     "rtb-matlab-convert": ("rtb-matlab.md", transcript(*RTB_M)),
     "rst-matlab-convert": ("rst-matlab.md", transcript(*RST)),
     "latex-convert": ("latex.md", transcript(*LATEX)),

@@ -32,7 +32,9 @@ def _imported(*args) -> tuple[dict, subprocess.CompletedProcess]:
     return json.loads(proc.stdout.strip().splitlines()[-1]), proc
 
 
-@pytest.mark.parametrize("args", [["--help"], ["--version"], ["convert", "--help"], ["compare", "--help"]])
+@pytest.mark.parametrize(
+    "args", [["--help"], ["--version"], ["convert", "--help"], ["compare", "--help"], ["calibrate", "--help"]]
+)
 def test_help_and_version_import_nothing_heavy(args):
     """None of the libraries a conversion needs is imported for --help or --version. (A
     command's --help goes through typer's option coercion, which imports pydantic: typer's

@@ -59,6 +59,8 @@ def lines(conv, verbose: bool = False) -> list[tuple[str, str | None]]:
         f"base ({one_line(model.base_link)} -> frame 0)",
         f"tool (frame {len(model.rows)} -> {one_line(model.tip_link)})",
     ]
+    if getattr(conv, "calibration", None) is not None:  # calibrate: tracker -> ... -> marker
+        heads = ["base (measurement frame -> frame 0)", f"tool (frame {len(model.rows)} -> measured frame)"]
     base, tool = common.matrix_rows(model.base), common.matrix_rows(model.tool)
     width = max(len(heads[0]), *(len(s) for s in base))
     out += [(s, None) for s in side_by_side([heads[0].ljust(width)] + base, [heads[1]] + tool)]
