@@ -61,16 +61,7 @@ def test_poses_held_out_at_the_noise_level(case, tmp_path):
     assert 1 <= cal["condition"] < 100
     assert all(p["std"] > 0 for p in cal["parameters"])
     # The corrected URDF in yourdfpy, with the measurement frame and the marker: the same poses.
-    import yourdfpy
-
-    robot = yourdfpy.URDF.load(io.StringIO(urdf_out.read_text()), load_meshes=False, build_scene_graph=True)
-    w, x = np.array(cal["measurement_frame"]), np.array(cal["marker"])
-    variables = [n for n in sim.variables]
-    poses = []
-    for q in sim.readings[FIT:]:
-        robot.update_cfg(dict(zip(variables, q, strict=True)))
-        poses.append(w @ robot.get_transform(frame_to=case.tip, frame_from=case.base) @ x)
-    poses = np.array(poses)
+    poses = _urdf_poses(urdf_out, cal, sim, case)
     assert errors(poses, _predict(out, sim.readings[FIT:]))[0] < 1e-6  # the table, to a nm
     assert errors(poses, sim.poses[FIT:])[0] < WITHIN * NOISE_MM
     # ... and it converts exactly.
@@ -105,3 +96,80 @@ def test_points_held_out_at_the_noise_level(case, tmp_path):
     assert not any(p["name"].startswith("marker.r") for p in cal["parameters"])
     assert np.allclose(np.array(cal["marker"])[:3, :3], np.eye(3))
     assert "unidentifiable" in r.stderr
+
+
+def test_a_known_measurement_frame_and_marker_are_kept_and_not_identified(tmp_path):
+    case = CASES[0]
+    sim = simulation(case)
+    # With the marker known, the tail of the chain must be as the URDF says: only the moving
+    # joints' origins are perturbed in this twin.
+    twin = make_log.simulate(case.text(), case.base, case.tip, 100, 11, moving_only=True)
+    log = tmp_path / "poses.csv"
+    log.write_text(make_log.csv_text(twin, range(FIT)))
+    frame = ",".join(repr(v) for v in make_log.TRACKER)
+    first = tmp_path / "first.json"
+    r = runner.invoke(
+        app,
+        ["calibrate", *case.argv, "-m", str(log), "-n", "20", "-o", str(first), "--measurement-frame", frame],
+    )
+    assert r.exit_code == 0, r.stderr
+    cal = json.loads(first.read_text())["calibration"]
+    assert np.allclose(cal["measurement_frame"], make_log.transform(make_log.TRACKER), atol=1e-15)
+    assert not any(p["name"].startswith("measurement_frame") for p in cal["parameters"])
+    # The first joint's origin is then identifiable in full (no frame to hide behind): 34 still.
+    assert len(cal["parameters"]) == 34
+    # Both given (the marker from a calibrated JSON's own block): the chain's own base and tail
+    # are then told apart from the frames, and the count is the chain's, 4·7 + 6 again.
+    marker = tmp_path / "marker.json"
+    marker.write_text(json.dumps({"calibration": {"marker": make_log.transform(make_log.MARKER).tolist()}}))
+    out = tmp_path / "both.json"
+    r = runner.invoke(
+        app,
+        [
+            "calibrate", *case.argv, "-m", str(log), "-n", "20", "-o", str(out),
+            "--measurement-frame", frame, "--marker", str(marker), "--urdf-out", str(tmp_path / "cal.urdf"),
+        ],
+    )  # fmt: skip
+    assert r.exit_code == 0, r.stderr
+    both = json.loads(out.read_text())["calibration"]
+    assert np.allclose(both["marker"], make_log.transform(make_log.MARKER), atol=1e-15)
+    assert len(both["parameters"]) == 34
+    assert any(p["name"].startswith("tool.") for p in both["parameters"])
+    position, orientation = errors(_predict(out, twin.readings[FIT:]), twin.poses[FIT:])
+    assert position < WITHIN * NOISE_MM and orientation < WITHIN * NOISE_MRAD
+    # The tail's correction went into the fixed joint at the tip: the URDF predicts as the table.
+    assert (
+        errors(_urdf_poses(tmp_path / "cal.urdf", both, twin, case), _predict(out, twin.readings[FIT:]))[0]
+        < 1e-6
+    )
+    del sim
+
+
+def _urdf_poses(path, cal, sim, case) -> np.ndarray:
+    import yourdfpy
+
+    robot = yourdfpy.URDF.load(io.StringIO(path.read_text()), load_meshes=False, build_scene_graph=True)
+    w, x = np.array(cal["measurement_frame"]), np.array(cal["marker"])
+    poses = []
+    for q in sim.readings[FIT:]:
+        robot.update_cfg(dict(zip(sim.variables, q, strict=True)))
+        poses.append(w @ robot.get_transform(frame_to=case.tip, frame_from=case.base) @ x)
+    return np.array(poses)
+
+
+def test_a_frame_option_that_is_not_a_frame_is_a_usage_error(tmp_path):
+    log = tmp_path / "poses.csv"
+    log.write_text(make_log.csv_text(simulation(CASES[0]), range(FIT)))
+    r = runner.invoke(app, ["calibrate", "--chain", "left", "-m", str(log), "--marker", "1,2"])
+    assert r.exit_code == 1 and "--marker 1,2: expected x,y,z or x,y,z,roll,pitch,yaw" in r.stderr
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps([[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]))
+    r = runner.invoke(app, ["calibrate", "--chain", "left", "-m", str(log), "--measurement-frame", str(bad)])
+    assert r.exit_code == 1 and "not a rigid transform" in r.stderr
+
+
+def test_the_plot_shows_each_pose_before_after_and_held_out(tmp_path):
+    pytest.importorskip("matplotlib", reason="matplotlib is a test dependency and the plot extra")
+    figure = tmp_path / "residuals.png"
+    _, doc, _, r = _calibrate(CASES[0], tmp_path, False, "--plot", str(figure))
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and f"wrote {figure}" in r.stderr

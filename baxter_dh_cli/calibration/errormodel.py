@@ -134,6 +134,13 @@ class Model:
                 Parameter(f"{j.name}.origin.{c}", j.name, "origin", c, "m" if i < 3 else "rad")
                 for i, c in enumerate(COMPONENTS)
             ]
+        # The tail (last joint's child -> tip link): six more, last in the pivot order, so an
+        # unknown marker takes them (they are one with it); with a known marker four remain.
+        self.blocks["tool"] = len(params)
+        params += [
+            Parameter(f"tool.{c}", "tool", "tool", c, "m" if i < 3 else "rad")
+            for i, c in enumerate(COMPONENTS)
+        ]
         self.parameters = tuple(params)
         self.z_to = {j.name: _z_to(j.axis) for j in chain.joints}
         self.size = len(params)
@@ -159,6 +166,20 @@ class Model:
         if self.known_marker:
             return self.marker0
         return self.marker0 @ correction(self.block(x, "marker"))
+
+    def tool(self, x: np.ndarray) -> np.ndarray:
+        """The tail's correction (the tip link's frame moved, in its own axes)."""
+        return correction(self.block(x, "tool"))
+
+    @property
+    def tool_in_tail(self) -> bool:
+        """Whether a fixed joint ends the chain at the tip link (its origin can take the tool's
+        correction); else the tip link is the last joint's child and the marker takes it."""
+        return self.chain.joints[-1].child != self.chain.tip_link
+
+    def reported_marker(self, x: np.ndarray) -> np.ndarray:
+        """Tip link (of the corrected description) -> the measured frame."""
+        return self.marker(x) if self.tool_in_tail else self.tool(x) @ self.marker(x)
 
     def origins(self, x: np.ndarray) -> list[np.ndarray]:
         """O_i · C_i · Z_i(Δq_i): each joint's corrected origin with its zero folded in."""
@@ -204,7 +225,11 @@ class Model:
                 turned[:, :, 0] = cq * x_col + sq * turned[:, :, 1]
                 turned[:, :, 1] = cq * turned[:, :, 1] - sq * x_col
             pose = _times(turned, z_to.T)
-        end = np.asarray(self.chain.tail) @ self.marker0
+        pose = _times(pose, np.asarray(self.chain.tail))
+        tool = correction(self.block(x, "tool"))
+        if keep:
+            frames["tool"] = (pose, _times(pose, tool))
+        end = tool @ self.marker0
         if self.known_marker:
             return _times(pose, end), frames
         pose = _times(pose, end)
@@ -245,7 +270,7 @@ class Model:
         for name, start in self.blocks.items():
             before, after = frames[name]
             # the rotation of the corrected frame (a joint's is turned to its axis: undo that)
-            r_after = after[:, :3, :3] if name in ("measurement_frame", "marker") else None
+            r_after = after[:, :3, :3] if name in ("measurement_frame", "marker", "tool") else None
             if r_after is None:
                 r_after = _times3(after[:, :3, :3], self.z_to[name][:3, :3].T)
             out[:, :3, start : start + 3] = before[:, :3, :3]
@@ -272,7 +297,7 @@ class Model:
             dataclasses.replace(j, origin=tf.frozen(o))
             for j, o in zip(self.chain.joints, origins, strict=True)
         )
-        tail = tf.frozen(np.asarray(self.chain.tail) @ self.marker(x))
+        tail = tf.frozen(np.asarray(self.chain.tail) @ self.tool(x) @ self.marker(x))
         return dataclasses.replace(self.chain, joints=joints, tail=tail)
 
 

@@ -22,7 +22,7 @@ def block(result) -> dict:
         parameters.append({"name": p.name, "value": float(result.x[k]), "std": float(std), "unit": p.unit})
     return {
         "measurement_frame": _matrix(model.frame(result.x)),
-        "marker": _matrix(model.marker(result.x)),
+        "marker": _matrix(model.reported_marker(result.x)),
         "poses": result.poses,
         "before": _errors(result.before),
         "after": {**_errors(result.after), "outliers": list(result.outliers)},

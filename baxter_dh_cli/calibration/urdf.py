@@ -2,7 +2,9 @@
 replaced by the calibrated ones, every other byte as it was.
 
 Each moving joint's ``<origin>`` becomes origin · C · Z(Δq): its correction and its encoder
-zero folded into the rotation (a prismatic joint's into the translation). The measurement frame
+zero folded into the rotation (a prismatic joint's into the translation); the fixed joint that
+ends the chain at the tip takes the tail's correction (where the tip is the last joint's child,
+the calibration's marker carries it). The measurement frame
 and the marker are not part of a robot description: they stay in the calibration block.
 
 An ``<axis>`` not of unit length is written as the unit vector the tool reads (URDF readers
@@ -30,6 +32,9 @@ def origins(urdf, model, x) -> dict[str, np.ndarray]:
         # the chain's origin folds the fixed joints before it in: origin_chain = pending · own
         pending = np.asarray(joint.origin) @ tf.inverse(chain_mod.urdf_origin(joints[joint.name]))
         out[joint.name] = tf.inverse(pending) @ corrected
+    if model.tool_in_tail:  # the tail's correction, in the fixed joint that ends at the tip
+        last = next(j for j in urdf.robot.joints if j.child == model.chain.tip_link)
+        out[last.name] = chain_mod.urdf_origin(last) @ model.tool(x)
     return out
 
 
