@@ -235,7 +235,10 @@ def _calibration_logs(ws: Workspace) -> None:
 
 def calibrate_run(ws: Workspace) -> str:
     _calibration_logs(ws)
-    return console(("baxter-dh " + " ".join(CALIBRATE), ws.run(*CALIBRATE).stderr))
+    printed = ws.run(*CALIBRATE).stderr
+    # The verification's 1e-9 mm are the last bits of the fit's arithmetic: left out.
+    shown = excerpt(printed, [(r"^calibrated from", r"^        0 "), (r"^dynamics: ", r"^wrote .*\.m ")])
+    return console(("baxter-dh " + " ".join(CALIBRATE), shown))
 
 
 def calibrate_json(ws: Workspace) -> str:
