@@ -146,3 +146,19 @@ def test_a_joint_that_never_moves_leaves_its_zero_undetermined(tmp_path):
     undetermined = [k for k, why in result.unidentifiable if why == "not determined by these poses"]
     assert len(result.identified) == 30 and len(undetermined) == 34 - 30
     assert any("not determined by these poses" in n for n in result.notices)
+
+
+def test_badly_spread_poses_are_said_so():
+    from baxter_dh_cli.calibration import errormodel, identify
+    from baxter_dh_cli.calibration.log import Log
+    from baxter_dh_cli.model import chain
+    from baxter_dh_cli.source import load
+
+    source, urdf = load.load_and_parse(None)
+    left = chain.extract(urdf, "left_arm_mount", "left_gripper")
+    q = 0.3 + np.random.default_rng(2).uniform(-0.05, 0.05, (60, 7))  # every joint within ±3°
+    truth = errormodel.Model(left, False)
+    x = np.random.default_rng(1).normal(0, 1e-3, truth.size)
+    result = identify.calibrate(left, Log("tight.csv", q, truth.predict(x, q), False, tuple(range(2, 62))))
+    assert result.condition > identify.BADLY_SPREAD
+    assert any("badly spread" in n and "condition number" in n for n in result.notices)

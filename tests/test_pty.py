@@ -131,3 +131,13 @@ def test_an_error_in_a_terminal_is_one_line():
     code, shown = in_terminal("convert", "missing.urdf")
     assert code == 1
     assert shown.strip().splitlines() == ["error: missing.urdf: no such file"], shown
+
+
+def test_calibrate_in_a_terminal(tmp_path):
+    log = FIXTURES / "calibration" / "baxter_left.csv"
+    code, shown = in_terminal(
+        "calibrate", "--chain", "left", "-m", log, "-n", "5", "--folds", "0", cwd=tmp_path
+    )
+    assert code == 0, shown
+    assert "calibrated from 60 poses" in shown and "│ i │ joint" in shown
+    assert list(tmp_path.iterdir()) == []  # the table went to the terminal

@@ -27,7 +27,9 @@ from baxter_dh_cli.model import kinematics
 
 STRUCTURE_TOL = 1e-8  # relative residual of a normalised column: exactly dependent on others
 DATA_TOL = 1e-4  # on the logged poses: not determined by them
-BADLY_SPREAD = 1e3  # condition number above which the poses are said to be badly spread
+# Condition number above which the poses are said to be badly spread: well spread logs of the
+# tested arms give 4 to 30 with poses, 15 to 90 with points; joints moved 3° about one pose, 300.
+BADLY_SPREAD = 200.0
 OUTLIER = 4.0  # a pose whose error exceeds this many times the median is reported
 LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
 STRUCTURE_POSES = 120

@@ -231,7 +231,8 @@ def _run(
     if conv.report is not None and not conv.report.passed:
         verify.require(conv.report, conv.source.label, conv.chain)
     # Everything is computed before anything is written: a failure leaves no file behind.
-    text = export.render(conv, the_format, self_check=self_check, name=function)
+    on_terminal = the_format == "table" and not to_file and out.stdout_is_terminal()
+    text = "" if on_terminal else export.render(conv, the_format, self_check=self_check, name=function)
     urdf_text = None
     if urdf_out is not None:
         urdf_text = urdf_mod.corrected(
@@ -254,5 +255,14 @@ def _run(
         out.write_atomic(output, text)
         if not quiet:
             err.line(f"wrote {output} ({the_format})")
+    elif on_terminal:  # as convert shows it: rich's table, on the terminal's width
+        import sys
+
+        from baxter_dh_cli.export import to_table
+        from baxter_dh_cli.messages import console as make_console
+
+        terminal = make_console(sys.stdout)
+        for item in to_table.renderables(conv):
+            terminal.print(item)
     else:
         out.write_stdout(text)
