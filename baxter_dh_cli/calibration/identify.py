@@ -139,12 +139,6 @@ def calibrate(chain, log: Log, options: Options | None = None) -> Result:
         )
     identified = tuple(data)
     cols = np.array(identified)
-
-    def full(xs):
-        x = np.zeros(model.size)
-        x[cols] = xs
-        return x
-
     before_x = _fit_frames(model, q, log.poses, identified)
     residual_before = model.residuals(before_x, q, log.poses)
     x, solution = _solve(model, q, log.poses, cols, np.zeros(len(cols)), opts)

@@ -29,10 +29,6 @@ class Log:
     def count(self) -> int:
         return len(self.q)
 
-    def subset(self, rows) -> Log:
-        rows = np.asarray(rows)
-        return Log(self.path, self.q[rows], self.poses[rows], self.points, tuple(self.lines[i] for i in rows))
-
 
 def from_measured(path: str, measured) -> Log:
     """A Log from ``trajectory.read_measured`` (its ``orientation`` False: points)."""
