@@ -3,12 +3,13 @@ an offset, and the unknown measurement frame and marker, with an exact analytic 
 
 The measured pose of pose k is
 
-    Y_k = W · Π_i [O_i · C_i · Z_i(q_ik + Δq_i)] · tail · X
+    Y_k = W · Π_i [O_i · C_i · Z_i(q_ik + Δq_i)] · tail · C_tool · X
 
 with O_i the URDF joint origins (fixed joints folded in), Z_i the joint's motion about or along
 its axis, W the measurement frame (tracker -> the chain's base link) and X the marker (tip link
--> measured frame). Each correction C = T(t)·R(r), with t a translation (m) and r a rotation
-vector (rad) in the frame it corrects: a product of exponentials error model, as well
+-> measured frame); C_tool corrects the tail. Each correction C = T(t)·R(r), with t a
+translation (m) and r a rotation vector (rad) in the frame it corrects: a product of
+exponentials error model, as well
 conditioned for parallel axes as for any others (DH's d and a are not used here; Hayati's β is
 not needed). The parameters are complete and redundant; ``identify`` keeps the independent
 ones (a rank-revealing selection on the Jacobian) and holds the rest at nominal.
