@@ -55,13 +55,17 @@ SCRIPT_FORMATS = ("rtb-matlab", "rst-matlab", "matlab", "rtb-python")
 
 
 def render(
-    conv, fmt: str, command: str | None = None, self_check: bool = True, name: str | None = None
+    conv, fmt: str, command: str | None = None, self_check: str | bool = "all", name: str | None = None
 ) -> str:
-    """The text of one format; scripts carry a self-check unless ``self_check`` is False.
+    """The text of one format; scripts carry a self-check: ``self_check`` is ``all`` (poses and,
+    where the model has mass, torques), ``poses`` or ``none`` (True and False: all and none).
 
     ``name``: for -f matlab, the function's name, the stem of the file it is written to (a
     function file is called by its file name); the other formats have no such name.
     """
+    from baxter_dh_cli.export.samples import SelfCheck
+
+    self_check = SelfCheck(self_check)  # a ValueError for anything else
     module = import_module(f".{FORMATS[fmt][0]}", __name__)
     if fmt == "matlab" and name is not None:
         return module.render(conv, command=command, self_check=self_check, name=name)

@@ -4,11 +4,38 @@ from __future__ import annotations
 
 import numpy as np
 
+from baxter_dh_cli.defaults import SELF_CHECK_MODES
 from baxter_dh_cli.model import dynamics, kinematics, verify
 
 SELF_CHECK_SAMPLES = 3  # random configurations besides the zero pose
 SELF_CHECK_TOLERANCE = 1e-9
 SELF_CHECK_SEED = 20260
+
+
+class SelfCheck(str):
+    """What an exported script checks when it runs: ``all`` (poses, and torques where the model
+    has mass), ``poses`` (forward kinematics only: RTB 9.10's ``rne`` cannot run in Octave, and
+    a pose check still guards the export) or ``none``.
+
+    A str, true unless ``none``: ``if self_check:`` asks whether the pose check is written.
+    """
+
+    __slots__ = ()
+
+    def __new__(cls, value: str | bool = "all") -> SelfCheck:
+        if value is True or value is False:  # the former --self-check/--no-self-check flag
+            value = "all" if value else "none"
+        if not isinstance(value, str) or value not in SELF_CHECK_MODES:
+            raise ValueError(f"self-check {value!r}: use {', '.join(SELF_CHECK_MODES)}")
+        return super().__new__(cls, value)
+
+    def __bool__(self) -> bool:
+        return str(self) != "none"
+
+    @property
+    def torques(self) -> bool:
+        """Torques are checked too (where the model has mass to move)."""
+        return str(self) == "all"
 
 
 def self_check(conv, samples: int = SELF_CHECK_SAMPLES) -> tuple[np.ndarray, np.ndarray]:
@@ -51,8 +78,8 @@ def torque_self_check(conv, gravity) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return q, qd, qdd, tau
 
 
-def has_torque_check(conv, self_check: bool) -> bool:
-    """Torques are checked where there are mass properties and some mass to move (a toolbox's
-    rne refuses a robot without any)."""
+def has_torque_check(conv, self_check: str | bool) -> bool:
+    """Torques are checked where the self-check is ``all`` and there are mass properties and
+    some mass to move (a toolbox's rne refuses a robot without any)."""
     dyn = conv.dynamics
-    return self_check and dyn is not None and any(b.m != 0 for b in dyn.inertials)
+    return SelfCheck(self_check).torques and dyn is not None and any(b.m != 0 for b in dyn.inertials)

@@ -147,9 +147,10 @@ def _table(name: str, rows, notes=None) -> list[str]:
     return [f"{name} = [ ...", *body]
 
 
-def render(conv, command: str | None = None, self_check: bool = True, name: str | None = None) -> str:
+def render(conv, command: str | None = None, self_check: str | bool = "all", name: str | None = None) -> str:
     """The function file; ``name`` is the function's (the file's stem: MATLAB and Octave call a
     function file by its file name), by default NAME_fkine from the robot and chain."""
+    self_check = samples.SelfCheck(self_check)  # all, poses or none
     model = conv.model
     if name is not None:
         problem = name_problem(name)
@@ -193,7 +194,7 @@ def render(conv, command: str | None = None, self_check: bool = True, name: str 
         ]
     if self_check:
         k = len(samples.self_check(conv)[0])
-        what = "poses and inverse dynamics torques" if dyn is not None else "poses"
+        what = "poses and inverse dynamics torques" if dyn is not None and self_check.torques else "poses"
         lines += [
             f"%   {upper}() or {upper}('selfcheck') runs the self-check: it compares this function",
             f"%   with the URDF's own {what} at {k} configurations and raises an error beyond "
@@ -360,7 +361,7 @@ def render(conv, command: str | None = None, self_check: bool = True, name: str 
     if dyn is not None:
         lines += ["", "", *_inertials(conv, gravity), "", "", *_rne(model)]
     if self_check:
-        lines += ["", "", *_self_check(conv, fname, gravity)]
+        lines += ["", "", *_self_check(conv, fname, gravity if self_check.torques else None)]
     return "\n".join(lines) + "\n"
 
 

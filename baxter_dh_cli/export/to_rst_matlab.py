@@ -168,7 +168,8 @@ def _body(lines, body, joint, jtype, parent, transform, limits=None, mass=None) 
     lines.append(f"addBody({VARIABLE}, body, {matlab_string(parent)});")
 
 
-def render(conv, command: str | None = None, self_check: bool = True) -> str:
+def render(conv, command: str | None = None, self_check: str | bool = "all") -> str:
+    self_check = samples.SelfCheck(self_check)  # all, poses or none
     model = conv.model
     common.refuse_mimic(model, "rst-matlab")
     n = len(model.rows)

@@ -74,7 +74,8 @@ def rne_shift(model) -> list[float] | None:
     return shift if any(shift) else None
 
 
-def render(conv, command: str | None = None, self_check: bool = True) -> str:
+def render(conv, command: str | None = None, self_check: str | bool = "all") -> str:
+    self_check = samples.SelfCheck(self_check)  # all, poses or none
     model = conv.model
     common.refuse_mimic(model, "rtb-matlab")
     n = len(model.rows)

@@ -122,7 +122,8 @@ def _call_with_inertial(target: str, func: str, args: list[str], body, note: str
     return lines
 
 
-def render(conv, command: str | None = None, self_check: bool = True) -> str:
+def render(conv, command: str | None = None, self_check: str | bool = "all") -> str:
+    self_check = samples.SelfCheck(self_check)  # all, poses or none
     model = conv.model
     for row in model.rows:
         if row.mimic is not None:
