@@ -31,9 +31,10 @@ class Options:
     formats: tuple[str, ...] = ("json",)
     request: api.Request = api.Request(sandbox=Sandbox())  # the sandbox default: on
     all_chains: bool = False
-    self_check: bool = True
+    self_check: str = "all"  # what exported scripts check: all, poses or none (export.render)
     command: str | None = None
     check: bool = False  # --check: also render each output in the other placement, to tell
+    name: str | None = None  # the outputs' stem instead of the input's (a config's robot name)
 
     @property
     def sandbox(self) -> Sandbox:
@@ -61,6 +62,9 @@ class Record:
     # differs only in its frame placement (not in the report)
     other_placement: dict[str, tuple[str, str]] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)  # unknown xacro args, defects off the chain
+    details: list[str] = field(
+        default_factory=list
+    )  # --check: what differs, line by line (not in the report)
 
     def as_report(self) -> dict:
         return {
@@ -82,7 +86,7 @@ class Record:
 # Options that change how a batch runs, not what it writes: left out of the command line the
 # outputs record, so `--check` (and `--report`, `--jobs`) runs regenerate the same provenance.
 _RUN_ONLY = {"--check": 0, "--quiet": 0, "-q": 0, "--verbose": 0, "-v": 0}
-_RUN_ONLY.update({"--report": 1, "--jobs": 1, "-j": 1})  # these take a value
+_RUN_ONLY.update({"--report": 1, "--report-format": 1, "--jobs": 1, "-j": 1})  # these take a value
 
 
 def with_command(options: Options, argv=None) -> Options:
@@ -135,9 +139,12 @@ def stem(path: str) -> str:
     return Path(path).stem
 
 
-def output_name(path: str, chain_name: str | None, fmt: str, formats: tuple[str, ...] = ()) -> str:
+def output_name(
+    path: str, chain_name: str | None, fmt: str, formats: tuple[str, ...] = (), name: str | None = None
+) -> str:
     """``<stem>[_<chain>].<ext>``; ``<stem>[_<chain>]_<format>.<ext>`` where another of the
     ``formats`` asked for writes the same suffix (rtb-matlab, rst-matlab and matlab all write .m).
+    ``name``, if given, is the stem (a config's robot ``name``, or its tip where robots share a stem).
 
     ``<stem>[_<chain>]`` is made safe (outdir.safe_part): a tip link's name is hostile input.
     """
@@ -145,7 +152,7 @@ def output_name(path: str, chain_name: str | None, fmt: str, formats: tuple[str,
     extra = ""
     if any(other != fmt and export.suffix(other) == ext for other in formats):
         extra = "_" + fmt.replace("-", "_")  # still a MATLAB identifier
-    base = stem(path) + (f"_{chain_name}" if chain_name else "")
+    base = (name or stem(path)) + (f"_{chain_name}" if chain_name else "")
     return outdir.safe_part(base, outdir.NAME_MAX - len(extra) - len(ext)) + extra + ext
 
 
@@ -224,7 +231,7 @@ def _convert_chain(path, source, urdf, selection, options: Options, timings) -> 
             verify.require(conv.dynamics.report, path)
         t = time.perf_counter()
         for fmt in options.formats:
-            target, function = output_name(path, name, fmt, options.formats), None
+            target, function = output_name(path, name, fmt, options.formats, options.name), None
             if fmt == "matlab":  # a function file is called by its name: a valid one, named after it
                 target = matlab_export.file_name(target)
                 function = target[: -len(".m")]
@@ -278,9 +285,12 @@ def _other_placement(record: Record, source, urdf, selection, options: Options) 
         record.other_placement.clear()
 
 
-def run_task(item: tuple[str, str], options: Options) -> list[Record]:
-    """Worker entry point: one file, timed as a whole."""
-    path, searched = item
+def run_task(item: tuple, options: Options) -> list[Record]:
+    """Worker entry point: one file, timed as a whole. ``item`` is (path, the folder searched to
+    find it), or (path, searched, Options) where each file has its own (a config's robots)."""
+    path, searched = item[0], item[1]
+    if len(item) > 2:
+        options = item[2]
     start = time.perf_counter()
     try:
         records = convert_file(path, options, searched)

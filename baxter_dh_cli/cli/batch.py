@@ -12,19 +12,44 @@ from baxter_dh_cli.batch import outdir, pool
 from baxter_dh_cli.batch import run as batch
 
 
-def run_batch(inputs, out_dir, options, report_path, jobs, check, quiet, err) -> int:
+def run_batch(inputs, out_dir, options, report_path, jobs, check, quiet, err, report_format="json") -> int:
     """Convert every input into ``out_dir`` (or compare with it); returns the exit code.
 
     Nothing is written before every input is converted, so Ctrl-C (or any error) on the way
     leaves no output and no report: each output is then written whole (atomically).
     """
-    from baxter_dh_cli.errors import ConversionError
-
-    folder = Path(out_dir)
     items = batch.discover(inputs)
     if not items:
         err.print("[bold red]error:[/bold red] no input files (give files or folders)")
         return 2
+    if options.command is None:
+        options = batch.with_command(options)
+    plan = [(path, searched, options) for path, searched in items]
+    return _run_plan(plan, Path(out_dir), report_path, report_format, jobs, check, quiet, err)
+
+
+def run_config(config, report_path, report_format, jobs, check, quiet, err) -> int:
+    """A config's robots (batch.config.Config) as one batch, each with its own options."""
+    from dataclasses import replace
+
+    from baxter_dh_cli.batch.config import ConfigError
+
+    plan = []
+    for job in config.jobs:
+        options = batch.with_command(replace(job.options, check=check))
+        found = batch.discover([job.input])
+        if not found:
+            raise ConfigError(
+                f"{config.path}:{job.line}: robot input {job.input}: no *.urdf or *.xacro in it"
+            )
+        plan += [(path, searched, options) for path, searched in found]
+    return _run_plan(plan, config.out_dir, report_path, report_format, jobs, check, quiet, err)
+
+
+def _run_plan(plan, folder: Path, report_path, report_format, jobs, check, quiet, err) -> int:
+    """(path, searched, Options) per input file: convert, settle, summarise, report; the exit code."""
+    from baxter_dh_cli.errors import ConversionError
+
     try:
         outdir.prepare(folder, create=not check)  # --check writes nothing, not even the folder
         if report_path:
@@ -32,27 +57,32 @@ def run_batch(inputs, out_dir, options, report_path, jobs, check, quiet, err) ->
     except ConversionError as e:
         _line(err, f"error: {e}")
         return 1
-    if options.command is None:
-        options = batch.with_command(options)
-    jobs = pool.worker_count(jobs, len(items))
-    records = _run(items, options, jobs, err)
+    jobs = pool.worker_count(jobs, len(plan))
+    results = _run(plan, jobs, err)
+    records = [record for record, _ in results]
     written: dict[str, str] = {}
-    for record in records:
+    for record, options in results:
         _settle(record, folder, written, check, options.request.tolerance, err)
     for line in dict.fromkeys(w for r in records for w in r.warnings):  # even with -q, as convert says them
         _line(err, f"warning: {line}")
     if not quiet:
         _summary(records, err, check)
     if report_path:
-        doc = {
-            "format": "baxter-dh-report/1",
-            "out_dir": str(folder),
-            "check": check,
-            "jobs": jobs,
-            "records": [r.as_report() for r in records],
-        }
+        if report_format == "junit":
+            from baxter_dh_cli.batch import junit
+
+            text = junit.render(records, check)
+        else:
+            doc = {
+                "format": "baxter-dh-report/1",
+                "out_dir": str(folder),
+                "check": check,
+                "jobs": jobs,
+                "records": [r.as_report() for r in records],
+            }
+            text = json.dumps(doc, indent=2) + "\n"
         try:
-            output.write_atomic(report_path, json.dumps(doc, indent=2) + "\n")
+            output.write_atomic(report_path, text)
         except ConversionError as e:
             _line(err, f"error: --report {e}")
             return 1
@@ -64,23 +94,24 @@ def run_batch(inputs, out_dir, options, report_path, jobs, check, quiet, err) ->
     return 1
 
 
-def _run(items, options, jobs, err) -> list[batch.Record]:
+def _run(plan, jobs, err) -> list[tuple[batch.Record, batch.Options]]:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     results: dict[int, list[batch.Record]] = {}
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
     notes: list[str] = []
-    # The workers start (fork) before the progress bar's thread does.
-    workers = pool.Pool(functools.partial(batch.run_task, options=options), jobs, len(items), notes.append)
+    # The workers start (fork) before the progress bar's thread does. Each item carries its options.
+    task_fn = functools.partial(batch.run_task, options=plan[0][2])
+    workers = pool.Pool(task_fn, jobs, len(plan), notes.append)
     with workers, Progress(*columns, console=err, disable=not err.is_terminal, transient=True) as progress:
-        task = progress.add_task("converting", total=len(items))
-        outcomes = workers.map(items, done=lambda i: progress.advance(task))
+        task = progress.add_task("converting", total=len(plan))
+        outcomes = workers.map(plan, done=lambda i: progress.advance(task))
     for line in notes:
         _line(err, line)
     for i, (ok, value) in enumerate(outcomes):
-        failed = [batch.Record(items[i][0], status="failed", error=f"internal error: {value}")]
+        failed = [batch.Record(plan[i][0], status="failed", error=f"internal error: {value}")]
         results[i] = value if ok else failed
-    return [r for i in range(len(items)) for r in results[i]]
+    return [(r, plan[i][2]) for i in range(len(plan)) for r in results[i]]
 
 
 def _settle(record, folder: Path, written: dict[str, str], check: bool, tolerance: float, err) -> None:
@@ -125,12 +156,12 @@ def _check_one(record, folder: Path, name: str, fmt: str, text: str, tolerance: 
         committed = outdir.read_committed(folder, name)
     except outdir.NotText as e:  # a committed file no run of the tool writes: a difference
         record.status, record.error = "differs", str(e)
-        _line(err, str(e))
+        _said(record, err, str(e))
         return
     if committed is None:
         record.status = "differs"
         record.error = f"{target} is missing"
-        _line(err, f"{target}: missing")
+        _said(record, err, f"{target}: missing")
         return
     found = drift.compare(committed, text, tolerance, fmt)
     if found.provenance:  # reported, never a difference
@@ -144,14 +175,21 @@ def _check_one(record, folder: Path, name: str, fmt: str, text: str, tolerance: 
         if other_text is not None and not drift.compare(committed, other_text, tolerance, fmt).differs:
             # the same model in the other frames: one line, not a wall of number diffs
             now = "conventional" if other == "joint" else "joint"
-            _line(
+            _said(
+                record,
                 err,
                 f"{target}: placement changed ({other} -> {now}): the same model in other frames; "
                 f"regenerate it",
             )
             return
         for line in drift.diff(committed, text, str(target)).splitlines():  # a committed file: hostile
-            _line(err, line)
+            _said(record, err, line)
+
+
+def _said(record, err, text: str) -> None:
+    """A line about what differs: to the log, and kept for the JUnit report's failure text."""
+    record.details.append(text)
+    _line(err, text)
 
 
 def _line(err, text: str) -> None:

@@ -34,6 +34,7 @@ FORMAT_HELP = (
 
 
 def convert(
+    ctx: typer.Context,
     inputs: list[str] | None = typer.Argument(
         None,
         metavar="INPUT",
@@ -77,7 +78,20 @@ def convert(
         False, "--all-chains", help="Batch: every chain 'chains' lists (leaf chains, arms, named chains)."
     ),
     report: str | None = typer.Option(
-        None, "--report", help="Batch: write one JSON record per file and chain."
+        None, "--report", help="Batch: write one record per file and chain (JSON, or --report-format junit)."
+    ),
+    report_format: str = typer.Option(
+        "json",
+        "--report-format",
+        metavar="json|junit",
+        help="Batch: the --report's format: json, or junit (JUnit XML, a test case per chain, for CI).",
+    ),
+    config: str | None = typer.Option(
+        None,
+        "--config",
+        metavar="FILE.toml",
+        help="Batch: the robots, chains and options from a TOML file, or a pyproject.toml's "
+        "[tool.baxter-dh] (docs/usage.md); with --check, --report, --jobs, -q, -v only.",
     ),
     jobs: int = typer.Option(
         1, "--jobs", "-j", min=1, help="Batch: convert in up to this many processes (at most one per CPU)."
@@ -101,9 +115,14 @@ def convert(
     force: bool = typer.Option(
         False, "--force", help="Write the output even when verification fails (exit code still 3)."
     ),
-    self_check: bool = typer.Option(
-        True, "--self-check/--no-self-check", help="Embed a self-check in exported scripts."
+    self_check: str | None = typer.Option(
+        None,
+        "--self-check",
+        metavar="all|poses|none",
+        help="What exported scripts check when run: all (poses, and torques where the model has mass; "
+        "default), poses (fkine only: RTB 9.10's rne cannot run in Octave) or none.",
     ),
+    no_self_check: bool = typer.Option(False, "--no-self-check", help="The same as --self-check none."),
     verify_dynamics: bool = typer.Option(
         False,
         "--verify-dynamics",
@@ -133,11 +152,16 @@ def convert(
     its package folders, and no environment variables; --allow-path, --allow-env and
     --no-sandbox widen it (docs/security.md).
     """
+    if report_format not in ("json", "junit"):
+        raise _usage(f"--report-format {report_format}: use json or junit")
+    if config is not None:
+        _run_config(ctx, config, report, report_format, jobs, check, quiet)
     xargs = parse_xacro_args(arg)
     check_convention(convention)
     if placement not in ("conventional", "joint"):
         raise _usage(f"--placement {placement}: use conventional or joint")
     g = _parse_gravity(gravity)
+    self_check = _self_check_mode(self_check, no_self_check)
     policy = sandbox_policy(allow_path, allow_env, no_sandbox)
     if out_dir is not None:
         if output is not None:
@@ -170,13 +194,24 @@ def convert(
         from baxter_dh_cli.messages import console
 
         try:
-            code = run_batch(inputs or [], out_dir, options, report, jobs, check, quiet, console())
+            code = run_batch(
+                inputs or [],
+                out_dir,
+                options,
+                report,
+                jobs,
+                check,
+                quiet,
+                console(),
+                report_format=report_format,
+            )
         except ConversionError as e:  # the report cannot be written (a full disk)
             raise _fail(str(e), e.exit_code) from None
         raise typer.Exit(code)
     for flag, used in (
         ("--all-chains", all_chains),
         ("--report", report),
+        ("--report-format", report_format != "json"),
         ("--check", check),
         ("--jobs", jobs > 1),
     ):
@@ -209,6 +244,61 @@ def convert(
         quiet=quiet,
         verbose=verbose,
     )
+
+
+# What may go with --config: how the batch runs, never what it converts (that is the file's).
+_WITH_CONFIG = {"config", "check", "report", "report_format", "jobs", "quiet", "verbose"}
+
+
+def _given(ctx: typer.Context, name: str) -> bool:
+    """Whether option ``name`` was given on the command line (not its default)."""
+    source = ctx.get_parameter_source(name)
+    return source is not None and source.name == "COMMANDLINE"
+
+
+def _run_config(ctx: typer.Context, config: str, report, report_format: str, jobs: int, check, quiet):
+    """--config FILE: the file's robots as one batch; exits with the batch's code."""
+    from baxter_dh_cli.errors import ConversionError
+
+    for param in ctx.command.params:
+        if param.name in _WITH_CONFIG or param.name is None:
+            continue
+        if _given(ctx, param.name):
+            flag = "INPUT" if param.name == "inputs" else param.opts[0]
+            raise _usage(f"{flag} does not go with --config: set it in {config} (per robot or at the top)")
+    from baxter_dh_cli.batch import config as config_mod
+    from baxter_dh_cli.cli.batch import run_config
+    from baxter_dh_cli.messages import console
+
+    try:
+        found = config_mod.load(config)
+        code = run_config(
+            found,
+            report if report is not None else found.report,
+            report_format if _given(ctx, "report_format") else found.report_format,
+            jobs if _given(ctx, "jobs") else found.workers,
+            check,
+            quiet,
+            console(),
+        )
+    except ConversionError as e:
+        raise _fail(str(e), e.exit_code) from None
+    raise typer.Exit(code)
+
+
+def _self_check_mode(value: str | None, no_self_check: bool) -> str:
+    """--self-check all|poses|none (--no-self-check: none); a usage error for anything else."""
+    from baxter_dh_cli.defaults import SELF_CHECK_MODES
+
+    if no_self_check:
+        if value not in (None, "none"):
+            raise _usage(f"--no-self-check and --self-check {value} do not go together")
+        return "none"
+    if value is None:
+        return "all"
+    if value not in SELF_CHECK_MODES:
+        raise _usage(f"--self-check {value}: use {', '.join(SELF_CHECK_MODES)}")
+    return value
 
 
 def _format(fmt: str | None, output: str | None) -> str:
