@@ -186,3 +186,35 @@ def csv_name(text: str) -> str:
     if text and (text.startswith(CSV_FORMULA + ("'", "#")) or text[0].isspace() or text[-1].isspace()):
         return "'" + text
     return text
+
+
+# --- XML (the JUnit report) -------------------------------------------------------------------
+
+
+def _xml_char(c: str) -> bool:
+    """A character XML 1.0 can hold at all (as itself or as a character reference)."""
+    n = ord(c)
+    return n in (0x9, 0xA, 0xD) or 0x20 <= n <= 0xD7FF or 0xE000 <= n <= 0xFFFD or 0x10000 <= n <= 0x10FFFF
+
+
+def _xml(text: str, table: dict[str, str]) -> str:
+    return "".join(table.get(c, c) if _xml_char(c) else _code(c) for c in text)
+
+
+_XML_TEXT = {"&": "&amp;", "<": "&lt;", ">": "&gt;"}
+_XML_ATTRIBUTE = {**_XML_TEXT, '"': "&quot;", "'": "&apos;"}
+
+
+def xml_attribute(text: str) -> str:
+    """A quoted attribute value (a test case's name, its failure message): one_line, then
+    ``&``, ``<``, ``>`` and both quotes as entities. A JUnit report is shown (in a CI system's
+    pages), not read back, so what is not printable (line breaks, NUL, bidi controls, and so
+    every character XML 1.0 cannot hold) is shown as one_line writes it; an XML parser reads
+    back one_line(text), and plain text as it is."""
+    return _xml(one_line(text), _XML_ATTRIBUTE)
+
+
+def xml_text(text: str) -> str:
+    """Element content of several lines (a failure's diff): each line as xml_attribute writes
+    it (one_line, entities), the lines joined by line breaks."""
+    return "\n".join(_xml(one_line(line), _XML_TEXT) for line in str(text).split("\n"))
