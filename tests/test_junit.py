@@ -83,6 +83,10 @@ def test_report_format_needs_a_batch_and_is_json_or_junit(tmp_path):
     assert bad.returncode == 2 and "--report-format xml: use json or junit" in bad.stderr
     alone = baxter_dh("convert", "--report-format", "junit", cwd=tmp_path)
     assert alone.returncode == 2 and "--report-format needs --out-dir" in alone.stderr
+    shutil.copy(UR5, tmp_path / "ur5.urdf")
+    nowhere = baxter_dh("convert", "ur5.urdf", "--out-dir", "m", "--report-format", "junit", cwd=tmp_path)
+    assert nowhere.returncode == 2 and "--report-format junit needs --report FILE" in nowhere.stderr
+    assert not (tmp_path / "m").exists()
 
 
 _TEXT = st.text(st.characters(codec=None), max_size=40) | st.sampled_from(

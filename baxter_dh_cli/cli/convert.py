@@ -147,6 +147,7 @@ def convert(
       baxter-dh convert --chain right -f json -o right.json
       baxter-dh convert arm.urdf.xacro -a gripper:=false -p ~/ws/src --tip tool0 -o arm.m
       baxter-dh convert robots/ --out-dir models -f json -f rtb-matlab --report report.json
+      baxter-dh convert --config models.toml --check    # a chain per robot (docs/usage.md)
 
     Sandbox (on by default): a description reads files only inside the input's folder tree and
     its package folders, and no environment variables; --allow-path, --allow-env and
@@ -156,6 +157,8 @@ def convert(
         raise _usage(f"--report-format {report_format}: use json or junit")
     if config is not None:
         _run_config(ctx, config, report, report_format, jobs, check, quiet)
+    if report_format != "json" and report is None and out_dir is not None:
+        raise _usage(f"--report-format {report_format} needs --report FILE")
     xargs = parse_xacro_args(arg)
     check_convention(convention)
     if placement not in ("conventional", "joint"):
@@ -272,6 +275,8 @@ def _run_config(ctx: typer.Context, config: str, report, report_format: str, job
 
     try:
         found = config_mod.load(config)
+        if _given(ctx, "report_format") and report is None and found.report is None:
+            raise _usage(f"--report-format {report_format} needs --report FILE (or report = ... in {config})")
         code = run_config(
             found,
             report if report is not None else found.report,
