@@ -340,3 +340,10 @@ def test_key_lines_are_where_the_keys_are_written(doc):
     found = tomlkeys.key_lines(text)
     for path, line in where.items():
         assert found.get(path) == line, (path, text)
+
+
+def test_no_sandbox_in_a_config_is_said(project):
+    (project / "c.toml").write_text('out_dir = "m"\nno_sandbox = true\nsamples = 5\n' + ROBOT)
+    run = baxter_dh("convert", "--config", "c.toml", "-q", cwd=project)
+    assert run.returncode == 0, run.stderr
+    assert "warning: --no-sandbox: the description may read any file" in run.stderr

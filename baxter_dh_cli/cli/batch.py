@@ -33,7 +33,10 @@ def run_config(config, report_path, report_format, jobs, check, quiet, err) -> i
     from dataclasses import replace
 
     from baxter_dh_cli.batch.config import ConfigError
+    from baxter_dh_cli.source.sandbox import NO_SANDBOX_NOTICE
 
+    if any(not job.options.sandbox.files for job in config.jobs):  # no_sandbox = true: said, as the option is
+        _line(err, NO_SANDBOX_NOTICE)
     plan = []
     for job in config.jobs:
         options = batch.with_command(replace(job.options, check=check))
