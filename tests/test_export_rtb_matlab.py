@@ -577,13 +577,14 @@ def test_header_carries_the_provenance():
     not RTB_DIR, reason="RTB_DIR is not set: no Robotics Toolbox checkout to run the script in"
 )
 def test_script_runs_in_octave_with_rtb(tmp_path):
-    """Optional: the script, unchanged, in GNU Octave with the toolbox at RTB_DIR."""
+    """Optional: the script, unchanged, in GNU Octave with the toolbox at RTB_DIR (release 9.10,
+    whose M-file rne cannot run in Octave: the pose-only self-check, ``--self-check poses``)."""
     exe = shutil.which("octave-cli") or shutil.which("octave")
     assert exe, "RTB_DIR is set but GNU Octave is not installed"
     conv = baxter("left", "standard")
-    (tmp_path / "baxter_left.m").write_text(render(conv))
+    (tmp_path / "baxter_left.m").write_text(render(conv, self_check="poses"))
     q = verify.configurations(conv.chain, 5, seed=3)
-    qtext = "; ".join(", ".join(repr(v) for v in row) for row in q)
+    qtext = "; ".join(", ".join(repr(float(v)) for v in row) for row in q)
     code = (
         f"addpath(genpath('{RTB_DIR}')); cd('{tmp_path}'); run('baxter_left.m'); "
         f"Q = [{qtext}]; for k = 1:size(Q, 1), T = double(robot.fkine(Q(k, :))); "

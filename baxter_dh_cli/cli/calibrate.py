@@ -16,6 +16,7 @@ from baxter_dh_cli.cli.common import (
     check_convention,
     parse_xacro_args,
     sandbox_policy,
+    self_check_mode,
 )
 from baxter_dh_cli.cli.options import (
     AllowEnv,
@@ -23,7 +24,9 @@ from baxter_dh_cli.cli.options import (
     BaseLink,
     ChainName,
     NoSandbox,
+    NoSelfCheck,
     PackagePaths,
+    SelfCheckMode,
     TipLink,
     XacroArgs,
 )
@@ -103,9 +106,8 @@ def calibrate(
     tolerance: float = typer.Option(
         defaults.TOLERANCE, "--tolerance", min=0.0, help="Largest accepted error, m and rad."
     ),
-    self_check: bool = typer.Option(
-        True, "--self-check/--no-self-check", help="Embed a self-check in exported scripts."
-    ),
+    self_check: SelfCheckMode = None,
+    no_self_check: NoSelfCheck = False,
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No summary on stderr: errors only."),
 ) -> None:
     """Calibrate a chain from measured poses or points: the output is what convert writes, for
@@ -155,7 +157,7 @@ def calibrate(
             function=function,
             urdf_out=urdf_out,
             plot_path=plot_path,
-            self_check=self_check,
+            self_check=self_check_mode(self_check, no_self_check),
             quiet=quiet,
         )
     except ConversionError as e:

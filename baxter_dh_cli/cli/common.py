@@ -76,3 +76,18 @@ def _say(line: str) -> None:
     from baxter_dh_cli.messages import Stderr
 
     Stderr().line(line)
+
+
+def self_check_mode(value: str | None, no_self_check: bool) -> str:
+    """--self-check all|poses|none (--no-self-check: none); a usage error for anything else."""
+    from baxter_dh_cli.defaults import SELF_CHECK_MODES
+
+    if no_self_check:
+        if value not in (None, "none"):
+            raise _usage(f"--no-self-check and --self-check {value} do not go together")
+        return "none"
+    if value is None:
+        return "all"
+    if value not in SELF_CHECK_MODES:
+        raise _usage(f"--self-check {value}: use {', '.join(SELF_CHECK_MODES)}")
+    return value

@@ -14,6 +14,7 @@ from baxter_dh_cli.cli.common import (
     check_convention,
     parse_xacro_args,
     sandbox_policy,
+    self_check_mode,
 )
 from baxter_dh_cli.cli.options import (
     AllowEnv,
@@ -21,7 +22,9 @@ from baxter_dh_cli.cli.options import (
     BaseLink,
     ChainName,
     NoSandbox,
+    NoSelfCheck,
     PackagePaths,
+    SelfCheckMode,
     TipLink,
     XacroArgs,
 )
@@ -115,14 +118,8 @@ def convert(
     force: bool = typer.Option(
         False, "--force", help="Write the output even when verification fails (exit code still 3)."
     ),
-    self_check: str | None = typer.Option(
-        None,
-        "--self-check",
-        metavar="all|poses|none",
-        help="What exported scripts check when run: all (poses, and torques where the model has mass; "
-        "default), poses (fkine only: RTB 9.10's rne cannot run in Octave) or none.",
-    ),
-    no_self_check: bool = typer.Option(False, "--no-self-check", help="The same as --self-check none."),
+    self_check: SelfCheckMode = None,
+    no_self_check: NoSelfCheck = False,
     verify_dynamics: bool = typer.Option(
         False,
         "--verify-dynamics",
@@ -164,7 +161,7 @@ def convert(
     if placement not in ("conventional", "joint"):
         raise _usage(f"--placement {placement}: use conventional or joint")
     g = _parse_gravity(gravity)
-    self_check = _self_check_mode(self_check, no_self_check)
+    self_check = self_check_mode(self_check, no_self_check)
     policy = sandbox_policy(allow_path, allow_env, no_sandbox)
     if out_dir is not None:
         if output is not None:
@@ -289,21 +286,6 @@ def _run_config(ctx: typer.Context, config: str, report, report_format: str, job
     except ConversionError as e:
         raise _fail(str(e), e.exit_code) from None
     raise typer.Exit(code)
-
-
-def _self_check_mode(value: str | None, no_self_check: bool) -> str:
-    """--self-check all|poses|none (--no-self-check: none); a usage error for anything else."""
-    from baxter_dh_cli.defaults import SELF_CHECK_MODES
-
-    if no_self_check:
-        if value not in (None, "none"):
-            raise _usage(f"--no-self-check and --self-check {value} do not go together")
-        return "none"
-    if value is None:
-        return "all"
-    if value not in SELF_CHECK_MODES:
-        raise _usage(f"--self-check {value}: use {', '.join(SELF_CHECK_MODES)}")
-    return value
 
 
 def _format(fmt: str | None, output: str | None) -> str:

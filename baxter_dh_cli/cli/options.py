@@ -39,3 +39,13 @@ ChainName = Annotated[
 ]
 BaseLink = Annotated[str | None, typer.Option("--base", help="Base link of the chain (default: the root).")]
 TipLink = Annotated[str | None, typer.Option("--tip", help="Tip link of the chain.")]
+SelfCheckMode = Annotated[
+    str | None,
+    typer.Option(
+        "--self-check",
+        metavar="all|poses|none",
+        help="What exported scripts check when run: all (poses, and torques where the model has mass; "
+        "default), poses (fkine only: RTB 9.10's rne cannot run in Octave) or none.",
+    ),
+]
+NoSelfCheck = Annotated[bool, typer.Option("--no-self-check", help="The same as --self-check none.")]
