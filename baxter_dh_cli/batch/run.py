@@ -137,13 +137,14 @@ def stem(path: str) -> str:
 
 def output_name(path: str, chain_name: str | None, fmt: str, formats: tuple[str, ...] = ()) -> str:
     """``<stem>[_<chain>].<ext>``; ``<stem>[_<chain>]_<format>.<ext>`` where another of the
-    ``formats`` asked for writes the same suffix (rtb-matlab, rst-matlab and matlab all write .m).
+    ``formats`` asked for writes the same suffix (rtb-matlab, rst-matlab and matlab all write .m);
+    rtb-python-ets always ends in ``_ets.py`` (``export.BATCH_SUFFIXES``), apart from rtb-python's .py.
 
     ``<stem>[_<chain>]`` is made safe (outdir.safe_part): a tip link's name is hostile input.
     """
-    ext = export.suffix(fmt)
+    ext = export.batch_suffix(fmt)
     extra = ""
-    if any(other != fmt and export.suffix(other) == ext for other in formats):
+    if any(other != fmt and export.batch_suffix(other) == ext for other in formats):
         extra = "_" + fmt.replace("-", "_")  # still a MATLAB identifier
     base = stem(path) + (f"_{chain_name}" if chain_name else "")
     return outdir.safe_part(base, outdir.NAME_MAX - len(extra) - len(ext)) + extra + ext

@@ -28,7 +28,7 @@ from baxter_dh_cli.cli.options import (
 
 FORMAT_HELP = (
     "Output format: json, csv, markdown (md), rtb-matlab, rst-matlab, matlab, rtb-python, "
-    "latex (tex), table. Default: from the -o suffix (.json .csv .md .m .py .tex .txt); "
+    "rtb-python-ets, latex (tex), table. Default: from the -o suffix (.json .csv .md .m .py .tex .txt); "
     "table on a terminal; json into a pipe."
 )
 

@@ -13,12 +13,13 @@ FORMATS: dict[str, tuple[str, str]] = {
     "rst-matlab": ("to_rst_matlab", ".m"),
     "matlab": ("to_matlab", ".m"),
     "rtb-python": ("to_rtb_python", ".py"),
+    "rtb-python-ets": ("to_rtb_python_ets", ".py"),
     "latex": ("to_latex", ".tex"),
     "table": ("to_table", ".txt"),
 }
 ALIASES = {"md": "markdown", "tex": "latex"}
 # suffix -> format: the first format listed with it, so .m (shared by the three MATLAB
-# formats) names rtb-matlab, as it always has.
+# formats) names rtb-matlab, as it always has, and .py names rtb-python (not rtb-python-ets).
 SUFFIXES: dict[str, str] = {}
 for _name, (_, _suffix) in FORMATS.items():
     SUFFIXES.setdefault(_suffix, _name)
@@ -51,7 +52,17 @@ def suffix(fmt: str) -> str:
     return FORMATS[fmt][1]
 
 
-SCRIPT_FORMATS = ("rtb-matlab", "rst-matlab", "matlab", "rtb-python")
+# Batch file names: the ETS model ends in _ets.py, so it never takes the name the DH model
+# (rtb-python, .py) has in the same folder, whichever of the two a run asks for.
+BATCH_SUFFIXES = {"rtb-python-ets": "_ets.py"}
+
+
+def batch_suffix(fmt: str) -> str:
+    """The end of a batch output's file name: the format's suffix, or BATCH_SUFFIXES'."""
+    return BATCH_SUFFIXES.get(fmt, suffix(fmt))
+
+
+SCRIPT_FORMATS = ("rtb-matlab", "rst-matlab", "matlab", "rtb-python", "rtb-python-ets")
 
 
 def render(

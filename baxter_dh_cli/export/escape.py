@@ -96,6 +96,43 @@ def matlab_format_text(text: str) -> str:
     return one_line(text).replace("'", "''").replace("%", "%%").replace("\\", "\\\\")
 
 
+# --- XML ------------------------------------------------------------------------------------
+
+_XML_ATTRIBUTE = {
+    "&": "&amp;",
+    "<": "&lt;",
+    ">": "&gt;",
+    '"': "&quot;",
+    "'": "&apos;",
+    # An XML parser turns a literal tab or line break in an attribute into a space (attribute
+    # value normalisation); as character references they come back as themselves.
+    "\t": "&#9;",
+    "\n": "&#10;",
+    "\r": "&#13;",
+}
+
+
+def xml_unrepresentable(text: str) -> str | None:
+    """The first character of ``text`` that XML 1.0 cannot hold at all (NUL and the other C0
+    controls but tab, LF and CR; surrogates; U+FFFE, U+FFFF), or None."""
+    for c in str(text):
+        n = ord(c)
+        if (n < 0x20 and c not in "\t\n\r") or 0xD800 <= n < 0xE000 or n in (0xFFFE, 0xFFFF):
+            return c
+    return None
+
+
+def xml_attribute(text: str) -> str:
+    """The inside of a double-quoted XML attribute value that an XML parser reads back as
+    ``text`` exactly: & < > " ' escaped, tab and line breaks as character references (every
+    other character as it is, UTF-8 in the file). ValueError for a character XML cannot hold
+    (``xml_unrepresentable``): no escape brings it back."""
+    bad = xml_unrepresentable(text)
+    if bad is not None:
+        raise ValueError(f"character U+{ord(bad):04X} cannot be written in XML")
+    return "".join(_XML_ATTRIBUTE.get(c, c) for c in str(text))
+
+
 # --- LaTeX ------------------------------------------------------------------------------------
 
 LATEX = {
