@@ -46,12 +46,14 @@ def _main(
 from baxter_dh_cli.cli import chains as chains_cmd  # noqa: E402
 from baxter_dh_cli.cli import compare as compare_cmd  # noqa: E402
 from baxter_dh_cli.cli import convert as convert_cmd  # noqa: E402
+from baxter_dh_cli.cli import urdf as urdf_cmd  # noqa: E402
 
 app.command()(convert_cmd.convert)
 app.command()(chains_cmd.chains)
 
 app.command("compare")(compare_cmd.compare)
 app.command("plot")(compare_cmd.plot)
+app.command("urdf")(urdf_cmd.urdf)
 
 
 def main() -> None:

@@ -133,6 +133,16 @@ def xml_attribute(text: str) -> str:
     return "".join(_XML_ATTRIBUTE.get(c, c) for c in str(text))
 
 
+def xml_comment(text: str) -> str:
+    """Text inside an XML comment: one line (see one_line), with no ``--`` (which XML forbids
+    in a comment) and no ``-`` at its end: the second of two hyphens, and a last one, as \\x2d
+    (one_line doubles every backslash of the text itself, so this stays reversible)."""
+    out = one_line(text)
+    while "--" in out:
+        out = out.replace("--", "-\\x2d", 1)
+    return out[:-1] + "\\x2d" if out.endswith("-") else out
+
+
 # --- LaTeX ------------------------------------------------------------------------------------
 
 LATEX = {

@@ -259,3 +259,37 @@ def _matrix(value, where: str) -> np.ndarray:
     if not np.allclose(m[3], (0, 0, 0, 1)) or not np.allclose(m[:3, :3] @ m[:3, :3].T, np.eye(3), atol=1e-6):
         raise InputError(f"{where}: not a rigid transform (rotation not orthonormal or last row not 0 0 0 1)")
     return tf.frozen(m)
+
+
+def inertials_from_json(text: str, label: str = "<json>") -> tuple | None:
+    """The rows' mass properties of a ``baxter-dh/1`` document: per joint an inertia.Inertial
+    (``m``, ``r``, ``I`` in DH frame i) or None where the row has none; None for a table
+    without any. ``from_json`` has checked the rest of the document."""
+    from baxter_dh_cli.model.inertia import Inertial
+
+    joints = json.loads(text).get("joints") or []
+    if not any(isinstance(item, dict) and "m" in item for item in joints):
+        return None
+    out = []
+    for i, item in enumerate(joints):
+        where = f"{label}: joints[{i}]"
+        if "m" not in item:
+            out.append(None)
+            continue
+        m = _number(item.get("m"), f"{where}.m")
+        if m < 0:
+            raise InputError(f"{where}.m: a mass is not negative, not {m!r}")
+        r, inertia = item.get("r"), item.get("I")
+        if not isinstance(r, list) or len(r) != 3:
+            raise InputError(f"{where}.r: expected [x, y, z], the centre of mass in DH frame {i + 1}")
+        if (
+            not isinstance(inertia, list)
+            or len(inertia) != 3
+            or any(not isinstance(row, list) or len(row) != 3 for row in inertia)
+        ):
+            raise InputError(f"{where}.I: expected a 3x3 matrix (3 lists of 3 numbers)")
+        tensor = np.array([[_number(v, f"{where}.I") for v in row] for row in inertia])
+        if not np.allclose(tensor, tensor.T, rtol=0, atol=1e-12):
+            raise InputError(f"{where}.I: not symmetric")
+        out.append(Inertial(m, np.array([_number(v, f"{where}.r") for v in r]), tensor))
+    return tuple(out)
