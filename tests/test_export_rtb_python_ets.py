@@ -241,3 +241,29 @@ def test_a_base_beside_the_chain_is_backed_up():
     chain, links = ets.build(conv)
     q = configurations(chain, 20, seed=1)
     assert np.max(np.abs(ets.fk(links, q) - yourdfpy_fk(conv, q))) <= TOL
+
+
+def test_check_compares_the_ets_script_by_structure(tmp_path):
+    """--check: a regenerated ETS script that means the same is no difference; a number moved is."""
+    ur5 = str(FIXTURES / "datasheets" / "ur5.urdf")
+    out = tmp_path / "models"
+    args = [
+        sys.executable,
+        "-m",
+        "baxter_dh_cli",
+        "convert",
+        ur5,
+        "--out-dir",
+        str(out),
+        "-f",
+        "rtb-python-ets",
+    ]
+    assert subprocess.run([*args, "-n", "20", "-q"], capture_output=True, timeout=300).returncode == 0
+    assert [p.name for p in out.iterdir()] == ["ur5_arm_ets.py"]
+    # Another sample count changes the provenance only.
+    r = subprocess.run([*args, "-n", "30", "--check"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    path = out / "ur5_arm_ets.py"
+    path.write_text(path.read_text().replace("ET.tz(0.089159)", "ET.tz(0.08916)", 1))
+    r = subprocess.run([*args, "-n", "20", "--check"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 1 and "ur5_arm_ets.py differs" in r.stderr

@@ -16,13 +16,14 @@ import pytest
 import urdfgen
 import yourdfpy
 from _chains_matlab import random_conversion, random_urdf
-from hypothesis import given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from lxml import etree
 from paths import FIXTURES
+from test_properties import random_chains
 
 from baxter_dh_cli import api
-from baxter_dh_cli.errors import InputError
+from baxter_dh_cli.errors import ConversionError, InputError
 from baxter_dh_cli.export import escape, to_csv, to_json, to_urdf
 from baxter_dh_cli.model import dh
 from baxter_dh_cli.source import load
@@ -279,3 +280,21 @@ def test_library_refuses_unwritable_names(name):
     bad = dh.DHModel(name, model.convention, "b", "t", model.rows, model.base, model.tool, model.variables)
     with pytest.raises(InputError, match="cannot be written in a URDF"):
         to_urdf.render(bad)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_chains, st.sampled_from(dh.CONVENTIONS))
+def test_random_chains_round_trip(joints, convention):
+    """Hypothesis chains (test_properties' generator): URDF -> DH -> URDF -> DH, the same rows."""
+    try:
+        first = api.convert("-", stdin_text=urdfgen.serial(joints), convention=convention, samples=10)
+    except ConversionError:
+        assume(False)  # a chain convert refuses: no table to write
+    assume(first.report.passed)  # (nearly parallel grid axes: test_solver.py's bounds, not this)
+    model = read.from_json(to_json.render(first))
+    written = to_urdf.render(model)
+    assert to_urdf.verify(written, model, samples=20).passed
+    second = api.convert(
+        "-", stdin_text=written, convention=convention, base=model.base_link, tip=model.tip_link, samples=10
+    )
+    _same_rows(first.model, second.model)
