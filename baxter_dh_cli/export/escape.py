@@ -7,7 +7,8 @@ bidi control must not end a string or a comment, start a statement, a cell or a 
 function is exact where the text must come back (string literals, cells) and a reversible,
 visible one-line form where it is only shown (comments, messages). tests/test_escaping.py
 proves each by round trip: Python's parser, Octave, the csv and json readers, a Markdown row's
-cell count and the inverse of the LaTeX mapping.
+cell count and the inverse of the LaTeX mapping; tests/test_urdf_writer.py the XML ones, through
+lxml.
 """
 
 from __future__ import annotations
