@@ -307,7 +307,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
     # The self-check's poses and torques come from the chain as written, as the ETS is.
     conv = dataclasses.replace(conv, chain=chain)
     name = robot_name(conv)
-    _require_exact(conv, chain, links)
+    worst = _require_exact(conv, chain, links)
     dyn = conv.dynamics
     gravity = None if dyn is None else base_gravity(conv)
     check_torques = samples.has_torque_check(conv, self_check)
@@ -330,7 +330,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
         if check_torques:
             doc.append(f"the URDF's inverse dynamics torques at {k} states (q, qd, qdd), to 1e-9 N m.")
     doc += [""]
-    doc += [f"{key}: {python_docstring(v)}" for key, v in _provenance(conv, command)]
+    doc += [f"{key}: {python_docstring(v)}" for key, v in _provenance(conv, command, worst)]
     doc += [
         "",
         "q = the URDF's joint values (same order, sign and zero), metres and radians:",
@@ -394,19 +394,30 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _provenance(conv, command):
-    """The header lines, with the convention line saying what this model is instead."""
-    return [
-        (k, "ETS (elementary transforms, no DH table)" if k == "convention" else v)
-        for k, v in common.provenance(conv, command)
-    ]
+def _provenance(conv, command, worst: float):
+    """The header lines: the convention is the ETS, the verification this ETS's (not the DH table's)."""
+    out = []
+    for key, value in common.provenance(conv, command):
+        if key == "convention":
+            value = "ETS (elementary transforms, no DH table)"
+        elif key == "verification":
+            value = (
+                f"passed: the ETS (in numpy) is {worst:.3g} m/rad off the URDF chain's FK at the zero "
+                f"pose and {_CHECKS} random configurations (seed {samples.SELF_CHECK_SEED})"
+            )
+        out.append((key, value))
+    return out
 
 
-def _require_exact(conv, chain, links) -> None:
-    """The ETS, evaluated here, equals the URDF chain's FK at the verification's samples, or DHError."""
+_CHECKS = 64  # random configurations the ETS is checked on before it is written
+
+
+def _require_exact(conv, chain, links) -> float:
+    """The largest difference of the ETS, evaluated here, from the URDF chain's FK (zero pose
+    and _CHECKS random configurations); DHError above the self-check's tolerance."""
     from baxter_dh_cli.model import kinematics, verify
 
-    q = verify.configurations(chain, 64, seed=samples.SELF_CHECK_SEED)
+    q = verify.configurations(chain, _CHECKS, seed=samples.SELF_CHECK_SEED)
     expected = kinematics.chain_fk(chain, chain.expand(q))
     error = float(np.max(np.abs(fk(links, q) - expected)))
     if not error <= samples.SELF_CHECK_TOLERANCE:
@@ -414,3 +425,4 @@ def _require_exact(conv, chain, links) -> None:
             f"rtb-python-ets: the ETS differs from the URDF's forward kinematics by {error:.3g} "
             f"(tolerance {samples.SELF_CHECK_TOLERANCE:g}); this is a bug, please report it"
         )
+    return error
