@@ -28,6 +28,7 @@ from test_properties import degenerate_chains, random_chains
 from baxter_dh_cli import api, export
 from baxter_dh_cli.errors import ConversionError, DHError
 from baxter_dh_cli.export import to_rtb_python_ets as ets
+from baxter_dh_cli.model import transforms as tf
 from baxter_dh_cli.source import load
 
 TOL = 1e-9
@@ -267,3 +268,16 @@ def test_check_compares_the_ets_script_by_structure(tmp_path):
     path.write_text(path.read_text().replace("ET.tz(0.089159)", "ET.tz(0.08916)", 1))
     r = subprocess.run([*args, "-n", "20", "--check"], capture_output=True, text=True, timeout=300)
     assert r.returncode == 1 and "ur5_arm_ets.py differs" in r.stderr
+
+
+def test_an_origin_rpy_cannot_rebuild_is_written_as_its_matrix(rtb):
+    """Never from a parsed URDF (yourdfpy builds every origin from rpy), but where a rotation is
+    not one rpy rebuilds to 1e-15, ET.SE3 with its exact numbers is written instead."""
+    t = tf.rpy(0.3, 1.2, -0.7)
+    t[0, 1] += 1e-13  # off any rotation
+    t[:3, 3] = (0.1, -0.2, 0.3)
+    (element,) = ets.origin_ets(t)
+    assert element.kind == "SE3"
+    built = eval(element.text(), {"ET": rtb.ET, "np": np})  # the script's text, evaluated
+    assert np.array_equal(built.A(), t)
+    assert np.array_equal(ets.fk([ets.LinkSpec("x", (element,))], np.zeros((1, 1)))[0], t)
