@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from lxml import etree
 from paths import FIXTURES
 
-from baxter_dh_cli.export.escape import one_line, xml_attribute, xml_text
+from baxter_dh_cli.export.escape import junit_attribute, junit_text, one_line
 
 UR5, TWO_ARMS = FIXTURES / "datasheets" / "ur5.urdf", FIXTURES / "two_arms.urdf"
 
@@ -98,7 +98,7 @@ _TEXT = st.text(st.characters(codec=None), max_size=40) | st.sampled_from(
 @given(_TEXT)
 def test_xml_escaping_round_trips_through_xml_parsers(text):
     """What a parser reads back is one_line(text) (plain text as it is); the document always parses."""
-    document = f"<a b=\"{xml_attribute(text)}\" c='{xml_attribute(text)}'>{xml_text(text)}</a>"
+    document = f"<a b=\"{junit_attribute(text)}\" c='{junit_attribute(text)}'>{junit_text(text)}</a>"
     shown = "\n".join(one_line(line) for line in text.split("\n"))
     for parse in (ET.fromstring, lambda s: etree.fromstring(s.encode("utf-8"))):
         element = parse(document)

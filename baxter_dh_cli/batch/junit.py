@@ -6,13 +6,13 @@ its tip link). A chain that converted (and, with ``--check``, is unchanged) pass
 differs, failed or failed its verification is a ``<failure>`` whose message is the error (under
 ``--check``: which output differs) and whose text adds the diff lines; a skipped one is
 ``<skipped>`` with the reason. Every name and message goes through export/escape.py's
-xml_attribute or xml_text (shown on one line, what is not printable escaped visibly, as on a
+junit_attribute or junit_text (shown on one line, what is not printable escaped visibly, as on a
 terminal): names come from descriptions, and are hostile input.
 """
 
 from __future__ import annotations
 
-from baxter_dh_cli.export.escape import xml_attribute, xml_text
+from baxter_dh_cli.export.escape import junit_attribute, junit_text
 
 _PASSED = ("ok", "unchanged")
 
@@ -31,11 +31,11 @@ def render(records, check: bool = False) -> str:
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         f'<testsuites name="baxter-dh" {counts}>',
-        f'  <testsuite name="{xml_attribute(suite)}" {counts}>',
+        f'  <testsuite name="{junit_attribute(suite)}" {counts}>',
     ]
     for r in records:
         head = (
-            f'    <testcase classname="{xml_attribute(r.file)}" name="{xml_attribute(_case_name(r))}" '
+            f'    <testcase classname="{junit_attribute(r.file)}" name="{junit_attribute(_case_name(r))}" '
             f'time="{r.timings.get("total", 0.0):.3f}"'
         )
         if r.status in _PASSED:
@@ -44,12 +44,12 @@ def render(records, check: bool = False) -> str:
         message = r.error or r.status
         lines.append(head + ">")
         if r.status == "skipped":
-            lines.append(f'      <skipped message="{xml_attribute(message)}"/>')
+            lines.append(f'      <skipped message="{junit_attribute(message)}"/>')
         else:
             body = "\n".join([message, *getattr(r, "details", [])])
             lines.append(
-                f'      <failure type="{xml_attribute(r.status)}" message="{xml_attribute(message)}">'
-                f"{xml_text(body)}</failure>"
+                f'      <failure type="{junit_attribute(r.status)}" message="{junit_attribute(message)}">'
+                f"{junit_text(body)}</failure>"
             )
         lines.append("    </testcase>")
     lines += ["  </testsuite>", "</testsuites>"]

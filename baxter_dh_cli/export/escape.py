@@ -7,7 +7,8 @@ bidi control must not end a string or a comment, start a statement, a cell or a 
 function is exact where the text must come back (string literals, cells) and a reversible,
 visible one-line form where it is only shown (comments, messages). tests/test_escaping.py
 proves each by round trip: Python's parser, Octave, the csv and json readers, a Markdown row's
-cell count and the inverse of the LaTeX mapping.
+cell count and the inverse of the LaTeX mapping; tests/test_urdf_writer.py the XML ones, through
+lxml.
 """
 
 from __future__ import annotations
@@ -94,6 +95,53 @@ def matlab_format_text(text: str) -> str:
     """Text inside a single-quoted format string of error() or fprintf(): the one-line form,
     quotes doubled, % and backslash doubled, so the message shows one_line(text)."""
     return one_line(text).replace("'", "''").replace("%", "%%").replace("\\", "\\\\")
+
+
+# --- XML ------------------------------------------------------------------------------------
+
+_XML_ATTRIBUTE = {
+    "&": "&amp;",
+    "<": "&lt;",
+    ">": "&gt;",
+    '"': "&quot;",
+    "'": "&apos;",
+    # An XML parser turns a literal tab or line break in an attribute into a space (attribute
+    # value normalisation); as character references they come back as themselves.
+    "\t": "&#9;",
+    "\n": "&#10;",
+    "\r": "&#13;",
+}
+
+
+def xml_unrepresentable(text: str) -> str | None:
+    """The first character of ``text`` that XML 1.0 cannot hold at all (NUL and the other C0
+    controls but tab, LF and CR; surrogates; U+FFFE, U+FFFF), or None."""
+    for c in str(text):
+        n = ord(c)
+        if (n < 0x20 and c not in "\t\n\r") or 0xD800 <= n < 0xE000 or n in (0xFFFE, 0xFFFF):
+            return c
+    return None
+
+
+def xml_attribute(text: str) -> str:
+    """The inside of a double-quoted XML attribute value that an XML parser reads back as
+    ``text`` exactly: & < > " ' escaped, tab and line breaks as character references (every
+    other character as it is, UTF-8 in the file). ValueError for a character XML cannot hold
+    (``xml_unrepresentable``): no escape brings it back."""
+    bad = xml_unrepresentable(text)
+    if bad is not None:
+        raise ValueError(f"character U+{ord(bad):04X} cannot be written in XML")
+    return "".join(_XML_ATTRIBUTE.get(c, c) for c in str(text))
+
+
+def xml_comment(text: str) -> str:
+    """Text inside an XML comment: one line (see one_line), with no ``--`` (which XML forbids
+    in a comment) and no ``-`` at its end: the second of two hyphens, and a last one, as \\x2d
+    (one_line doubles every backslash of the text itself, so this stays reversible)."""
+    out = one_line(text)
+    while "--" in out:
+        out = out.replace("--", "-\\x2d", 1)
+    return out[:-1] + "\\x2d" if out.endswith("-") else out
 
 
 # --- LaTeX ------------------------------------------------------------------------------------
@@ -201,20 +249,20 @@ def _xml(text: str, table: dict[str, str]) -> str:
     return "".join(table.get(c, c) if _xml_char(c) else _code(c) for c in text)
 
 
-_XML_TEXT = {"&": "&amp;", "<": "&lt;", ">": "&gt;"}
-_XML_ATTRIBUTE = {**_XML_TEXT, '"': "&quot;", "'": "&apos;"}
+_JUNIT_TEXT = {"&": "&amp;", "<": "&lt;", ">": "&gt;"}
+_JUNIT_ATTRIBUTE = {**_JUNIT_TEXT, '"': "&quot;", "'": "&apos;"}
 
 
-def xml_attribute(text: str) -> str:
+def junit_attribute(text: str) -> str:
     """A quoted attribute value (a test case's name, its failure message): one_line, then
     ``&``, ``<``, ``>`` and both quotes as entities. A JUnit report is shown (in a CI system's
     pages), not read back, so what is not printable (line breaks, NUL, bidi controls, and so
     every character XML 1.0 cannot hold) is shown as one_line writes it; an XML parser reads
     back one_line(text), and plain text as it is."""
-    return _xml(one_line(text), _XML_ATTRIBUTE)
+    return _xml(one_line(text), _JUNIT_ATTRIBUTE)
 
 
-def xml_text(text: str) -> str:
-    """Element content of several lines (a failure's diff): each line as xml_attribute writes
+def junit_text(text: str) -> str:
+    """Element content of several lines (a failure's diff): each line as junit_attribute writes
     it (one_line, entities), the lines joined by line breaks."""
-    return "\n".join(_xml(one_line(line), _XML_TEXT) for line in str(text).split("\n"))
+    return "\n".join(_xml(one_line(line), _JUNIT_TEXT) for line in str(text).split("\n"))
