@@ -18,8 +18,9 @@ from typing import TYPE_CHECKING, Any
 
 from baxter_dh_cli.errors import ChainError, DHError
 from baxter_dh_cli.model import chain as chain_mod
+from baxter_dh_cli.model import conditioning as conditioning_mod
 from baxter_dh_cli.model import dh, idealise, numbers, verify
-from baxter_dh_cli.source import load
+from baxter_dh_cli.source import load, urdfcheck
 from baxter_dh_cli.tables import presets
 
 if TYPE_CHECKING:
@@ -44,11 +45,14 @@ class Conversion:
     dynamics: Dynamics | None = None
     placement: str = "conventional"  # dh.PLACEMENTS
     idealisation: Idealisation | None = None  # rounded angles made exact (None: as written)
+    # Pairs of rows whose exact d are long because their axes are nearly parallel.
+    conditioning: tuple[conditioning_mod.IllConditioned, ...] = ()
 
     @property
     def notices(self) -> tuple[str, ...]:
-        """One line per kind of rounded angle made exact (empty when none was)."""
-        return () if self.idealisation is None else self.idealisation.notices
+        """The rounded angles made exact, the ill-conditioned rows (empty when there are none)."""
+        ideal = () if self.idealisation is None else self.idealisation.notices
+        return tuple(ideal) + tuple(conditioning_mod.notices(self.conditioning))
 
     @property
     def warnings(self) -> tuple[str, ...]:
@@ -234,7 +238,8 @@ def convert_chain(
         )
         dyn = Dynamics(dyn.inertials, dyn.bodies, dyn_report, dyn.gravity)
     lap("dynamics")
-    return Conversion(source, the_chain, chain_name, model, report, dyn, r.placement, idealisation)
+    ill = conditioning_mod.ill_conditioned(the_chain, model)
+    return Conversion(source, the_chain, chain_name, model, report, dyn, r.placement, idealisation, ill)
 
 
 def solve_chain(
@@ -249,7 +254,7 @@ def solve_chain(
     written = chain_mod.extract(urdf, base, tip)
     if exact:
         return written, written, None
-    rounding = idealise.Rounding()
+    rounding = idealise.Rounding(urdfcheck.written(urdf))
     cleaned = chain_mod.extract(urdf, base, tip, ideal=rounding)
     return written, cleaned, (rounding if rounding.changed else None)
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import functools
 
-import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -21,8 +20,8 @@ from test_real_robots import RTB_PACKAGES, chains_of, shipped
 from baxter_dh_cli import api
 from baxter_dh_cli.errors import ConversionError
 from baxter_dh_cli.model import chain as chain_mod
-from baxter_dh_cli.model import dh, idealise, numbers, verify
-from baxter_dh_cli.source import load
+from baxter_dh_cli.model import conditioning, dh, idealise, numbers, verify
+from baxter_dh_cli.source import load, urdfcheck
 
 ROUNDED = sorted((FIXTURES / "rounded").glob("*.urdf"))
 THREE_LINK = FIXTURES / "three_link.urdf"
@@ -54,14 +53,16 @@ def test_rounded_arm_gives_the_meant_table():
 def test_exact_reproduces_todays_table(path):
     tip = "tool0" if path == THREE_LINK else None
     conv = api.convert(str(path), samples=100, tip=tip, exact=True, placement="joint")
-    assert conv.idealisation is None and conv.notices == ()
+    assert conv.idealisation is None
+    assert [n for n in conv.notices if not n.startswith("ill-conditioned rows")] == []
     urdf = load.parse(path.read_text(), str(path))
     today = dh.solve(chain_mod.extract(urdf, None, tip), "standard", "joint")
     for got, then in zip(conv.model.rows, today.rows, strict=True):
         for key in ("d", "a", "alpha", "offset", "theta"):
             assert abs(getattr(got, key) - getattr(then, key)) <= numbers.BOUND, (key, got, then)
-    if path == THREE_LINK:  # the kilometre-long common normal of the file as written
+    if path == THREE_LINK:  # the kilometre-long common normal of the file as written, said
         assert max(abs(r.d) for r in conv.model.rows) > 1000
+        assert [c.rows for c in conv.conditioning] == [(1, 2)]
 
 
 def test_exact_refuses_a_table_longer_than_a_description_may_be(tmp_path):
@@ -128,7 +129,12 @@ def test_every_real_chain_is_its_size_and_verifies():
         for convention in dh.CONVENTIONS:
             model = numbers.written(dh.solve(solved, convention))
             far = max(max(abs(r.d), abs(r.a)) for r in model.rows)
-            assert far <= 10 * size, f"{label}: {written.tip_link}: {far:.3g} m, chain {size:.3g} m"
+            # Longer only where the axes are nearly parallel as written (minitaur's 1.57075,
+            # 4.6 units of its last digit from pi/2), and then said (conditioning).
+            ill = conditioning.ill_conditioned(solved, model)
+            flagged = {j for c in ill for j in c.joints}
+            long = {r.joint for r in model.rows if max(abs(r.d), abs(r.a)) > 10 * size}
+            assert long <= flagged, f"{label}: {written.tip_link}: {far:.3g} m, chain {size:.3g} m"
             report = verify.check(solved, model, samples=20, seed=1)
             assert report.passed, f"{label}: {written.tip_link}: {report.max_position:.3g}"
             if rounding is not None:
@@ -139,45 +145,53 @@ def test_every_real_chain_is_its_size_and_verifies():
     assert idealised > 0
 
 
-# Bands of |entry| for the threshold measurement (docs/solver.md, "Rounded angles").
-BANDS = [(0, 1e-12), (1e-12, 1e-9), (1e-9, 1e-6), (1e-6, 1e-5), (1e-5, 1e-4), (1e-4, 5e-2), (5e-2, 0.3)]
+# Bands of the distance from the nearest right angle, in units of the last written digit, for the
+# margin's measurement (docs/solver.md, "Rounded angles").
+BANDS = [(0, 0.5), (0.5, 1), (1, 2), (2, 4), (4, 10), (10, 1e3), (1e3, 1e18)]
 
 
 @functools.cache
 def misses():
-    """(|value|, file, joint) of every <origin> rotation entry and unit <axis> component of the
-    real descriptions that misses 0 by less than 0.3 (and is not 0)."""
+    """(units, |miss| rad, written, file) of every <origin rpy> value of the real descriptions
+    within 0.06 rad of a nonzero multiple of pi/2 (and not on it), with 3 significant digits or more."""
+    import math
+
     found = []
     for label, path in shipped().items():
         try:
             urdf = load.parse(load.load(path, package_paths=RTB_PACKAGES).urdf, label)
         except ConversionError:
             continue
-        for j in urdf.robot.joints:
-            values = [] if j.origin is None else list(np.asarray(j.origin)[:3, :3].ravel())
-            if j.type != "fixed" and j.axis is not None:
-                values += list(np.asarray(j.axis, float) / np.linalg.norm(j.axis))
-            found += [(abs(v), label.split("/")[-1], j.name) for v in values if 0 < abs(v) < 0.3]
+        for text in (urdfcheck.written(urdf) or {}).values():
+            for value in (text or "").split():
+                v = float(value)
+                k = round(v / (math.pi / 2))
+                miss = abs(v - k * math.pi / 2)
+                significant, unit = idealise.digits(value)
+                if k and 0 < miss <= 0.06 and significant >= idealise.MIN_DIGITS:
+                    found.append((miss / unit, miss, value, label.split("/")[-1]))
     return found
 
 
 def measurement_table() -> str:
-    lines = ["| \\|entry\\| | count | smallest | largest | files (first three) |"]
-    lines.append("| --- | --- | --- | --- | --- |")
+    lines = ["| units of the last digit | count | values (first four) | files (first three) |"]
+    lines.append("| --- | --- | --- | --- |")
     for lo, hi in BANDS:
         band = sorted(m for m in misses() if lo < m[0] <= hi)
-        files = ", ".join(sorted({f for _, f, _ in band})[:3])
-        ends = (f"{band[0][0]:.3g}", f"{band[-1][0]:.3g}") if band else ("", "")
-        lines.append(f"| {lo:g} .. {hi:g} | {len(band)} | {ends[0]} | {ends[1]} | {files} |")
+        values = ", ".join(
+            f"{v} ({u:.2g})" for u, _, v in sorted({(m[0], m[1], m[2].lstrip("-")) for m in band})[:4]
+        )
+        files = ", ".join(sorted({m[3] for m in band})[:3])
+        lines.append(f"| {lo:g} .. {hi:g} | {len(band)} | {values} | {files} |")
     return "\n".join(lines)
 
 
-def test_the_threshold_lies_in_the_measured_gap():
-    """No rotation entry or axis component of a real description misses 0 by between half the
-    threshold and 5e-2: the rounded ones (up to 4.7e-5) lie below, deliberate angles above."""
+def test_the_margin_lies_in_the_measured_gap():
+    """No rpy value of a real description lies between MARGIN and twice MARGIN units of its last
+    digit from a right angle: the rounded and cut ones (up to 1.79) lie below, the rest above."""
     print("\n" + measurement_table())
-    assert [m for m in misses() if idealise.TOL / 2 < m[0] <= 5e-2] == []
-    assert any(1e-6 < m[0] <= idealise.TOL for m in misses())  # rounding that is idealised
+    assert [m for m in misses() if idealise.MARGIN < m[0] <= 2 * idealise.MARGIN] == []
+    assert any(1 < m[0] <= idealise.MARGIN for m in misses())  # cut values that are idealised
     assert measurement_table() in (FIXTURES.parent / "docs" / "solver.md").read_text()
 
 

@@ -59,6 +59,7 @@ def document(conv) -> dict:
         "joints": joints,
         "variables": list(model.variables),
         "verification": verification(conv.report),
+        "conditioning": conditioning(getattr(conv, "conditioning", ())),
     }
     dyn = getattr(conv, "dynamics", None)
     if dyn is not None and dyn.report is not None:
@@ -73,9 +74,24 @@ def idealisation(ideal) -> dict | None:
     return {
         "angles": dict(ideal.rounding.angles),
         "axes": dict(ideal.rounding.axes),
+        "written": {joint: list(values) for joint, values in ideal.rounding.values.items()},
         "max_position_mm": ideal.distance.max_position_mm,
         "max_orientation_mrad": ideal.distance.max_orientation_mrad,
     }
+
+
+def conditioning(found) -> list[dict]:
+    """The pairs of rows whose axes are nearly parallel and whose exact d are long."""
+    return [
+        {
+            "rows": list(c.rows),
+            "joints": list(c.joints),
+            "angle_rad": c.angle,
+            "normal_distance_m": c.distance,
+            "d_per_urad_m": c.d_per_urad,
+        }
+        for c in found
+    ]
 
 
 def dynamics_verification(rep) -> dict:

@@ -184,6 +184,7 @@ def parse(text: str, filename: str = "<string>"):
     would fail with bare Python errors on geometry it does not know.
     """
     root, defects = urdfcheck.checked(text, filename, _LOCATIONS.get(text))
+    rpy = urdfcheck.written_rpy(root)
     import yourdfpy
 
     try:
@@ -192,6 +193,7 @@ def parse(text: str, filename: str = "<string>"):
     except Exception as e:  # our check should have caught it; never show a traceback
         raise URDFError(f"{filename}: yourdfpy could not read the URDF: {e}") from None
     urdfcheck.record(urdf, defects)  # a broken mimic, inverted limits: errors on a chain only
+    urdfcheck.record_written(urdf, rpy)  # the digits rounded angles are judged by
     return urdf
 
 

@@ -283,6 +283,31 @@ def defects(urdf) -> dict[str, str]:
     return getattr(urdf, _DEFECTS, None) or {}
 
 
+# The <origin rpy> of every joint as written (joint name -> the attribute's text, None where the
+# origin has no rpy), kept with the URDF object: whether 1.5708 is pi/2 rounded is judged by the
+# digits it is written with (model/idealise.py), which yourdfpy's floats no longer have.
+_WRITTEN = "_baxter_dh_written_rpy"
+
+
+def written_rpy(root) -> dict[str, str | None]:
+    """joint name -> its <origin rpy="..."> text (None: no origin, or no rpy) of a checked tree."""
+    found: dict[str, str | None] = {}
+    for joint in root.iterfind("joint"):
+        origin = joint.find("origin")
+        found[joint.get("name")] = None if origin is None else origin.get("rpy")
+    return found
+
+
+def record_written(urdf, found: dict[str, str | None]) -> None:
+    """Keep ``written_rpy`` with the URDF object parsed from the same tree."""
+    setattr(urdf, _WRITTEN, found)
+
+
+def written(urdf) -> dict[str, str | None] | None:
+    """The rpy texts recorded for ``urdf``, or None for a URDF built another way (no text)."""
+    return getattr(urdf, _WRITTEN, None)
+
+
 def _check_limits(filename: str, joints: dict, defects: dict) -> dict:
     """``lower`` above ``upper`` on a revolute or prismatic joint (continuous ones have no limits)."""
     found = {}
