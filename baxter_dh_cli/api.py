@@ -20,7 +20,7 @@ from baxter_dh_cli.errors import ChainError, DHError
 from baxter_dh_cli.model import chain as chain_mod
 from baxter_dh_cli.model import conditioning as conditioning_mod
 from baxter_dh_cli.model import dh, idealise, numbers, verify
-from baxter_dh_cli.source import load, urdfcheck
+from baxter_dh_cli.source import load, srdf, urdfcheck
 from baxter_dh_cli.tables import presets
 
 if TYPE_CHECKING:
@@ -47,12 +47,14 @@ class Conversion:
     idealisation: Idealisation | None = None  # rounded angles made exact (None: as written)
     # Pairs of rows whose exact d are long because their axes are nearly parallel.
     conditioning: tuple[conditioning_mod.IllConditioned, ...] = ()
+    poses: dict[str, tuple[float, ...]] | None = None  # named poses (SRDF), values in variables order
+    pose_notices: tuple[str, ...] = ()  # SRDF states skipped: they lack a chain joint
 
     @property
     def notices(self) -> tuple[str, ...]:
         """The rounded angles made exact, the ill-conditioned rows (empty when there are none)."""
         ideal = () if self.idealisation is None else self.idealisation.notices
-        return tuple(ideal) + tuple(conditioning_mod.notices(self.conditioning))
+        return tuple(ideal) + tuple(conditioning_mod.notices(self.conditioning)) + self.pose_notices
 
     @property
     def warnings(self) -> tuple[str, ...]:
@@ -104,14 +106,21 @@ def naming(label: str) -> Iterator[None]:
 
 
 def select_chain(
-    urdf: yourdfpy.URDF, chain_name: str | None = None, base: str | None = None, tip: str | None = None
+    urdf: yourdfpy.URDF,
+    chain_name: str | None = None,
+    base: str | None = None,
+    tip: str | None = None,
+    srdf_chains: dict[str, tuple[str, str]] | None = None,
 ) -> tuple[str | None, str | None, str | None]:
-    """(name, base, tip) from --chain or --base/--tip, with a known robot's default."""
+    """(name, base, tip) from --chain or --base/--tip, with a known robot's default; an SRDF's
+    groups with a <chain> (``srdf_chains``) are named chains too."""
     robot = urdf.robot
     links = [link.name for link in robot.links]
     if chain_name is not None:
         if base is not None or tip is not None:
             raise ChainError("--chain cannot be combined with --base/--tip")
+        if srdf_chains and chain_name in srdf_chains:
+            return (chain_name, *srdf_chains[chain_name])
         b, t = presets.resolve(robot.name, links, chain_name)
         return chain_name, b, t
     if base is None and tip is None:
@@ -145,6 +154,7 @@ class Request:
     gravity: Sequence[float] | None = None  # in the URDF root frame; None: 0, 0, -9.81
     dynamics_tolerance: float | None = None  # N·m; None: dynamics.DEFAULT_TOLERANCE
     sandbox: Sandbox | None = None  # what the description may read; None: the default sandbox
+    srdf: str | os.PathLike[str] | None = None  # MoveIt SRDF: named poses and chains (--srdf)
 
 
 def request_of(request: Request | None = None, **fields: Any) -> Request:
@@ -172,9 +182,26 @@ def convert(
     source, urdf = load.load_and_parse(
         input, r.args, r.package_paths, stdin_text=stdin_text, sandbox=r.sandbox
     )
+    described = srdf_of(r.srdf, bundled=input is None)
     with naming(source.label):
-        name, b, t = select_chain(urdf, r.chain, r.base, r.tip)
-    return convert_chain(source, urdf, b, t, r, chain_name=name)
+        chains = None if described is None else described.chains
+        name, b, t = select_chain(urdf, r.chain, r.base, r.tip, chains)
+    return with_poses(convert_chain(source, urdf, b, t, r, chain_name=name), described)
+
+
+def srdf_of(path: str | os.PathLike[str] | None, bundled: bool = False) -> srdf.SRDF | None:
+    """The SRDF given (--srdf), or the bundled Baxter's for the bundled description, or None."""
+    if path is not None:
+        return srdf.read(path)
+    return srdf.read(srdf.BUNDLED_BAXTER) if bundled else None
+
+
+def with_poses(conv: Conversion, described: srdf.SRDF | None) -> Conversion:
+    """The conversion with the SRDF's named poses of its chain (values in variables order)."""
+    if described is None:
+        return conv
+    poses, notices = srdf.poses(described, conv.model.variables)
+    return dataclasses.replace(conv, poses=poses, pose_notices=tuple(notices))
 
 
 def convert_chain(

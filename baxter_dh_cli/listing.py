@@ -68,10 +68,19 @@ def named(tree: chain_mod.Tree) -> list[tuple[str, str, str]]:
     return [(name, base, tip) for name, (base, tip) in presets.PRESETS[key].items()]
 
 
-def chains(path=None, args=None, package_paths=(), *, stdin_text=None, sandbox=None) -> dict:
-    """Leaf chains (root -> leaf, moving joints), arms and named chains, as plain data."""
+def chains(path=None, args=None, package_paths=(), *, stdin_text=None, sandbox=None, srdf=None) -> dict:
+    """Leaf chains (root -> leaf, moving joints), arms and named chains (a known robot's, and an
+    SRDF's chain groups), as plain data."""
+    from baxter_dh_cli.source import srdf as srdf_mod
+
     source, urdf = load.load_and_parse(path, args, package_paths, stdin_text=stdin_text, sandbox=sandbox)
     tree = chain_mod.Tree(urdf)
+    if srdf is None and path is None:  # the bundled Baxter has its own SRDF
+        srdf = srdf_mod.BUNDLED_BAXTER
+    described = srdf_mod.read(srdf) if srdf is not None else None
+    known = named(tree)
+    extra = [] if described is None else [(n, b, t) for n, (b, t) in described.chains.items()]
+    extra = [c for c in extra if c not in known]  # the bundled SRDF's left and right are the presets
 
     def item(base, tip, joints=None):
         if joints is None:
@@ -84,7 +93,7 @@ def chains(path=None, args=None, package_paths=(), *, stdin_text=None, sandbox=N
         "root": tree.root,
         "candidates": [item(c.base_link, c.tip_link, c.moving) for c in tree.candidates()],
         "arms": [item(c.base_link, c.tip_link, c.moving) for c in arms(tree)],
-        "named": [{"name": name, **item(base, tip)} for name, base, tip in named(tree)],
+        "named": [{"name": name, **item(base, tip)} for name, base, tip in known + extra],
     }
 
 

@@ -32,6 +32,9 @@ def chains(
     allow_env: AllowEnv = (),
     no_sandbox: NoSandbox = False,
     fmt: str = typer.Option("table", "--format", "-f", help="table or json."),
+    srdf: str | None = typer.Option(  # noqa: UP045
+        None, "--srdf", help="A MoveIt SRDF: its groups with a <chain> are named chains too."
+    ),
 ) -> None:
     """List the leaf chains (root -> leaf), the arms (root -> where a hand branches) and the named chains.
 
@@ -50,7 +53,7 @@ def chains(
     policy = sandbox_policy(allow_path, allow_env, no_sandbox)
     try:
         path, stdin_text = _read_input([input] if input else [])
-        found = listing.chains(path, xargs, package_path, stdin_text=stdin_text, sandbox=policy)
+        found = listing.chains(path, xargs, package_path, stdin_text=stdin_text, sandbox=policy, srdf=srdf)
         if fmt == "json":
             import json
 

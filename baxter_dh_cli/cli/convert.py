@@ -58,6 +58,12 @@ def convert(
         "--placement",
         help="conventional (a manufacturer's frames: base frame, offsets 0) or joint (frame 0 at joint 1).",
     ),
+    srdf: str | None = typer.Option(  # noqa: UP045
+        None,
+        "--srdf",
+        help="A MoveIt SRDF: its group_states become named poses in every format, its chain groups "
+        "named chains for --chain (the bundled Baxter has tuck and untuck).",
+    ),
     exact: bool = typer.Option(
         False, "--exact", help="Keep rounded angles (1.5708 for pi/2) as written; no idealisation."
     ),
@@ -142,6 +148,8 @@ def convert(
     if out_dir is not None:
         if output is not None:
             raise _usage("-o and --out-dir do not go together")
+        if srdf is not None:
+            raise _usage("--srdf names the poses of one description: give it without --out-dir")
         from baxter_dh_cli import api
         from baxter_dh_cli.batch import run as batch
 
@@ -203,6 +211,7 @@ def convert(
             sandbox=policy,
             placement=placement,
             exact=exact,
+            srdf=srdf,
         ),
         force=force,
         self_check=self_check,

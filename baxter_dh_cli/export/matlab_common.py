@@ -133,3 +133,31 @@ def torque_check_loop(tau_expression: str, what: str) -> list[str]:
         "    end",
         "end",
     ]
+
+
+# Names a pose variable must not take: the script's robot, its temporaries, and MATLAB's
+# constants a user's next line may read (a pose named 'pi' would shadow pi).
+_POSE_RESERVED = {VARIABLE, "L", "pi", "i", "j", "eps", "ans", "Inf", "NaN", "inf", "nan"}
+_POSE_RESERVED.update(SELF_CHECK_VARIABLES, TORQUE_CHECK_VARIABLES)
+
+
+def pose_names(poses, reserved=()) -> dict[str, str]:
+    """SRDF pose name -> a MATLAB identifier, unique, none of ``reserved`` or the script's own."""
+    from baxter_dh_cli.export.names import identifier
+
+    taken = set(_POSE_RESERVED) | set(reserved)
+    return {name: identifier(name, "matlab", taken) for name in poses}
+
+
+def pose_lines(conv, values=None, reserved=()) -> list[str]:
+    """``NAME = [q];`` per named pose (SRDF group_states), as RTB's mdl_* scripts define qz and
+    qr; ``values``: name -> the row written (default: the pose's value per DH row)."""
+    poses = getattr(conv, "poses", None) or {}
+    if not poses:
+        return []
+    lines = ["% Named poses (SRDF group_states), one value per joint, as RTB's mdl_* scripts define qz, qr:"]
+    for name, ident in pose_names(poses, reserved).items():
+        q = conv.chain.expand(list(poses[name])) if values is None else values[name]
+        note = "" if ident == name else f"  % {matlab_comment(name)}"
+        lines.append(f"{ident} = [{', '.join(exact(v) for v in q)}];{note}")
+    return lines

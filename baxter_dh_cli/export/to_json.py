@@ -61,6 +61,9 @@ def document(conv) -> dict:
         "verification": verification(conv.report),
         "conditioning": conditioning(getattr(conv, "conditioning", ())),
     }
+    poses = getattr(conv, "poses", None)
+    if poses:
+        doc["poses"] = {name: [float(v) for v in values] for name, values in poses.items()}
     dyn = getattr(conv, "dynamics", None)
     if dyn is not None and dyn.report is not None:
         doc["dynamics_verification"] = dynamics_verification(dyn.report)

@@ -15,7 +15,7 @@ import re
 import numpy as np
 
 from baxter_dh_cli.errors import DHError
-from baxter_dh_cli.export import common, samples
+from baxter_dh_cli.export import common, matlab_common, samples
 from baxter_dh_cli.export.common import exact, with_pi
 from baxter_dh_cli.export.escape import matlab_comment, matlab_format_text
 from baxter_dh_cli.export.names import MATLAB_KEYWORDS, MATLAB_MAX, identifier
@@ -191,6 +191,9 @@ def render(conv, command: str | None = None, self_check: bool = True, name: str 
             f"%   For a function {stem}_rne(q, qd, qdd, g), save this one line as {stem}_rne.m:",
             f"%     function tau = {stem}_rne(varargin), tau = {fname}('rne', varargin{{:}}); end",
         ]
+    if getattr(conv, "poses", None):
+        shown = ", ".join(matlab_comment(v) for v in matlab_common.pose_names(conv.poses).values())
+        lines.append(f"%   P = {upper}('poses') gives the named poses as fields of P: {shown}.")
     if self_check:
         k = len(samples.self_check(conv)[0])
         what = "poses and inverse dynamics torques" if dyn is not None else "poses"
@@ -234,6 +237,17 @@ def render(conv, command: str | None = None, self_check: bool = True, name: str 
             "values); this file was written without a self-check (--no-self-check)');",
             "end",
         ]
+    poses = getattr(conv, "poses", None) or {}
+    if poses:
+        lines += [
+            "if ischar(q) && strcmp(q, 'poses')",
+            "    % Named poses (SRDF group_states), values of q as above (RTB's qz, qr as fields).",
+            "    out = struct();",
+        ]
+        for name, ident in matlab_common.pose_names(poses).items():
+            note = "" if ident == name else f"  % {matlab_comment(name)}"
+            lines.append(f"    out.{ident} = [{', '.join(exact(v) for v in poses[name])}];{note}")
+        lines += ["    return", "end"]
     usage = f"tau = {fname}(''rne'', q, qd, qdd) or {fname}(''rne'', q, qd, qdd, g)"
     lines.append("if ischar(q) && strcmp(q, 'rne')")
     if dyn is None:

@@ -45,6 +45,7 @@ from baxter_dh_cli.export.matlab_common import (
     header,
     matrix,
     number,
+    pose_lines,
     self_check_data,
     self_check_loop,
     torque_check_data,
@@ -274,4 +275,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
         lines += torque_check_loop(f"inverseDynamics({VARIABLE}, {args})", "inverseDynamics")
         temporaries += TORQUE_CHECK_VARIABLES
     lines += ["", f"clear {' '.join(temporaries)};"]
+    poses = pose_lines(conv)
+    if poses:
+        lines += ["", *poses]
     return "\n".join(lines) + "\n"

@@ -46,6 +46,7 @@ from baxter_dh_cli.export.matlab_common import (
     header,
     matrix,
     number,
+    pose_lines,
     self_check_data,
     self_check_loop,
     torque_check_data,
@@ -185,4 +186,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
         lines += torque_check_loop(f"{VARIABLE}.rne({args})", f"{VARIABLE}.rne")
         temporaries += TORQUE_CHECK_VARIABLES
     lines += ["", f"clear {' '.join(temporaries)};"]
+    poses = pose_lines(conv)
+    if poses:
+        lines += ["", *poses]
     return "\n".join(lines) + "\n"

@@ -110,6 +110,54 @@ def _vector(v) -> str:
     return "[" + ", ".join(exact(x) for x in v) + "]"
 
 
+# The public attributes of an RTB-Python DHRobot and Robot (roboticstoolbox 1.x;
+# tests/test_srdf_poses.py checks the list against the one installed): addconfiguration_attr
+# sets the pose as an attribute, so a pose named 'fkine' or 'n' would replace the robot's own.
+ROBOT_ATTRIBUTES = frozenset(
+    """
+    A T URDF a accel accel_x addconfiguration addconfiguration_attr alpha analytic_ik attach
+    attach_to base base_link basemesh cinertia closest_point collided comment config_validate
+    configs configurations_str control_mode copy coriolis coriolis_x d default_backend delete_rne
+    dfs_links dhunique dotfile dynamics dynamics_list dynchanged ee_links ets fdyn fellipse fkine
+    fkine_all fkine_geometry fkine_path friction get_path graph gravity gravload gravload_x grippers
+    hascollision hasdynamics hasgeometry hessian0 hessiane hierarchy ik_GN ik_LM ik_NR ikine_6s
+    ikine_GN ikine_LM ikine_NR ikine_QP ikine_analytic inertia inertia_x iscollided islimit
+    isprismatic isrevolute isselfcollided isspherical itorque jacob0 jacob0_analytical jacob0_dot
+    jacobe jacobm joint_velocity_damper jointdynamics jtraj keywords link_collision_damper link_dict
+    linkcolormap links manipulability manufacturer mdh n name nbranches nlinks nofriction offset
+    partial_fkine0 payload payload_capacity perturb plot plot_ellipse plot_fellipse plot_vellipse
+    prismaticjoints q qd qdd qlim r random_q reach revolutejoints rne rne_python scene_children
+    scene_parent segments set_default_backend showgraph structure symbolic teach theta todegrees
+    tool toradians tree tree_children twists update urdf_filepath urdf_string vellipse
+    vision_collision_damper
+    """.split()
+)
+
+
+def pose_names(poses) -> dict[str, str]:
+    """SRDF pose name -> a Python identifier that is no attribute of an RTB robot (unique)."""
+    taken = set(ROBOT_ATTRIBUTES)
+    return {name: identifier(name, "python", taken) for name in poses}
+
+
+def pose_lines(conv, target: str = "robot") -> list[str]:
+    """``target.addconfiguration_attr(name, q)`` per named pose (SRDF group_states), so that
+    ``robot.tuck`` and ``robot.configs["tuck"]`` work as RTB's own ``qz``, ``qr``; q has a value per
+    link (mimic rows follow their masters). Shared by the DHRobot and the ETS exports."""
+    poses = getattr(conv, "poses", None) or {}
+    if not poses:
+        return []
+    lines = [
+        "# Named poses (SRDF group_states), one value per link: robot.NAME and robot.configs['NAME'],",
+        "# as RTB's own models define qz and qr.",
+    ]
+    for name, attr in pose_names(poses).items():
+        q = conv.chain.expand(list(poses[name]))
+        note = "" if attr == name else f"  # {python_comment(name)}"
+        lines.append(f"{target}.addconfiguration_attr({python_string(attr)}, np.array({_vector(q)})){note}")
+    return lines
+
+
 def _call_with_inertial(target: str, func: str, args: list[str], body, note: str = "") -> list[str]:
     """``target = func(kinematics, m=, r=, I=)`` over several lines: I one row per line."""
     head = [note.strip()] if note else []
@@ -229,6 +277,9 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
         robot_class = PYTHON_RNE
         lines += [*_PYTHON_RNE_CLASS, "", ""]
     lines += _call("robot", robot_class, robot_args)
+    poses = pose_lines(conv)
+    if poses:
+        lines += ["", *poses]
     if self_check:
         lines += ["", *_self_check(conv, gravity if check_torques else None)]
     lines += ["", "", 'if __name__ == "__main__":', "    print(robot)"]
