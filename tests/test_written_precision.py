@@ -148,7 +148,7 @@ def test_1_57_is_pi_over_2_and_the_notice_says_how_far_that_moves_the_table(tmp_
     assert distance.max_orientation == pytest.approx(conv.idealisation.distance.max_orientation)
     assert distance.max_orientation > 7e-4
     (notice,) = conv.notices
-    assert "shoulder (1.57)" in notice and f"{distance.max_position_mm:.3g} mm" in notice
+    assert "shoulder, wrist_roll (written 1.57)" in notice and f"{distance.max_position_mm:.3g} mm" in notice
     assert f"{distance.max_orientation_mrad:.3g} mrad" in notice
 
 

@@ -218,10 +218,10 @@ def notices(rounding: Rounding, distance) -> list[str]:
         f"the table is {distance.max_position_mm:.3g} mm, {distance.max_orientation_mrad:.3g} mrad "
         f"from the URDF as written; --exact keeps it"
     )
-    shown = ", ".join(
-        f"{name} ({' '.join(rounding.values[name])})" if rounding.values.get(name) else name
-        for name in rounding.angles
-    )
+    shown = ", ".join(rounding.angles)
+    values = list(dict.fromkeys(v for name in rounding.angles for v in rounding.values.get(name, ())))
+    if values:
+        shown += f" (written {', '.join(values)})"
     most = max(rounding.angles.values())
     return [
         f"rounded angles idealised: {shown} are right angles at the precision written, missed "
