@@ -233,7 +233,7 @@ def convert_chain(
     with naming(source.label):
         written, solved, rounding = solve_chain(urdf, base, tip, r.exact)
         model = numbers.written(dh.solve(solved, r.convention, r.placement))
-        _refuse_far(model)
+        _refuse_far(model, r.exact)
     lap("solve")
     report, idealisation, the_chain = None, None, written
     if rounding is not None:  # rounded angles made exact: verified against the idealised chain
@@ -286,9 +286,16 @@ def solve_chain(
     return written, cleaned, (rounding if rounding.changed else None)
 
 
-def _refuse_far(model: dh.DHModel) -> None:
-    """No table carries a length the input check would refuse (a rounded angle kept --exact)."""
+def _refuse_far(model: dh.DHModel, exact: bool = True) -> None:
+    """No table carries a length the input check would refuse (a rounded angle kept --exact, or
+    axes written nearly parallel on purpose: a calibration a few 1e-7 rad off)."""
     from baxter_dh_cli.source.urdfcheck import MAX_GEOMETRY
+
+    hint = (
+        "leave out --exact"
+        if exact
+        else "the axes are written so (not rounding); use the URDF itself or -f rtb-python-ets"
+    )
 
     for row in model.rows:
         for key in ("d", "a", "offset"):
@@ -298,12 +305,12 @@ def _refuse_far(model: dh.DHModel) -> None:
             if abs(value) > MAX_GEOMETRY:
                 raise DHError(
                     f"joint '{row.joint}': the exact table needs {key} = {value:.6g} m, beyond the "
-                    f"{MAX_GEOMETRY:g} m a description may hold (nearly parallel axes); leave out --exact"
+                    f"{MAX_GEOMETRY:g} m a description may hold (nearly parallel axes); {hint}"
                 )
     for key in ("base", "tool"):
         far = float(abs(getattr(model, key)[:3, 3]).max())
         if far > MAX_GEOMETRY:
             raise DHError(
                 f"the exact table's {key} lies {far:.6g} m away, beyond the {MAX_GEOMETRY:g} m a "
-                f"description may hold (nearly parallel axes); leave out --exact"
+                f"description may hold (nearly parallel axes); {hint}"
             )

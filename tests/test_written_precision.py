@@ -161,3 +161,18 @@ def test_1_5705_is_kept_as_written(tmp_path):
     # carries what that costs: 0.01 m * (1 - cos 2.96e-4) and 0.05 m * sin 2.96e-4 as written.
     assert conv.model.rows[0].alpha == 1.5705 and conv.model.rows[3].alpha == 1.5705
     assert conv.model.rows[3].d != 0
+
+
+def test_a_calibration_beyond_what_a_table_can_hold_is_refused_saying_why(tmp_path):
+    """2.7e-8 rad written to 16 digits (above FLOOR): kept, and the exact table would need d =
+    0.1 m / 2.7e-8 = 3.7e6 m, beyond what a description may hold; the error says what to use."""
+    import urdfgen
+    from urdfgen import J
+
+    from baxter_dh_cli.errors import ConversionError
+
+    joints = [J(), J(xyz=(0.1, 0.0, 0.0), rpy=(0.0, 1.570796299999999, 0.0), axis=(-1, 0, 0)), J()]
+    path = tmp_path / "near.urdf"
+    path.write_text(urdfgen.serial(joints))
+    with pytest.raises(ConversionError, match=r"d = 3\.73\d*e\+06 m.*not rounding.*rtb-python-ets"):
+        api.convert(str(path), samples=0)
