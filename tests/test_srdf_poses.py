@@ -13,8 +13,11 @@ import re
 import numpy as np
 import octave
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from lxml import etree
 from paths import FIXTURES
+from test_escaping import names as escaping_names  # noqa: E402
 from test_export_rtb_python import load_module
 from test_schema import validate
 from typer.testing import CliRunner
@@ -206,3 +209,79 @@ def test_rtb_python_pose_lines_are_a_helper_for_other_exports(ur5):
     lines = to_rtb_python.pose_lines(ur5, target="model")
     assert sum(line.startswith("model.addconfiguration_attr(") for line in lines) == len(ur5.poses)
     assert re.search(r"^model\.addconfiguration_attr\('fkine_2', .*# fkine$", "\n".join(lines), re.M)
+
+
+# --- hostile and random pose names in every destination ---------------------------------------
+
+
+def _with_poses(conv, pose_names):
+    import dataclasses
+
+    values = {
+        name: tuple(0.1 * (k + 1) + 0.01 * i for i in range(len(conv.model.variables)))
+        for k, name in enumerate(pose_names)
+    }
+    return dataclasses.replace(conv, poses=values)
+
+
+def check_pose_names(conv) -> None:
+    """Every destination: JSON keys exact; Python and MATLAB identifiers valid, unique, none of
+    the robot's or the script's own; the name as written back from the comment."""
+    import ast
+
+    from test_escaping import undo_one_line
+
+    names = list(conv.poses)
+    doc = json.loads(export.render(conv, "json"))
+    assert list(doc["poses"]) == names and [tuple(v) for v in doc["poses"].values()] == list(
+        conv.poses.values()
+    )
+    py = export.render(conv, "rtb-python")
+    calls = [
+        node.value
+        for node in ast.parse(py).body
+        if isinstance(node, ast.Expr)
+        and isinstance(node.value, ast.Call)
+        and getattr(node.value.func, "attr", "") == "addconfiguration_attr"
+    ]
+    idents = [ast.literal_eval(c.args[0]) for c in calls]
+    assert len(set(idents)) == len(names) and all(i.isidentifier() for i in idents)
+    assert not set(idents) & to_rtb_python.ROBOT_ATTRIBUTES
+    assert idents == list(to_rtb_python.pose_names(conv.poses).values())
+    for name, ident in zip(names, idents, strict=True):
+        line = next(x for x in py.splitlines() if x.startswith(f"robot.addconfiguration_attr({ident!r},"))
+        assert (undo_one_line(line.split("  # ", 1)[1]) if "  # " in line else ident) == name
+    matlab_ident = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,62}")
+    for fmt in ("rtb-matlab", "rst-matlab", "matlab"):
+        text = export.render(conv, fmt)
+        lines = [x.lstrip() for x in text.split("% Named poses", 1)[1].splitlines()[1:]]
+        if fmt == "matlab":  # fields of the struct P = NAME('poses') returns
+            lines = [x.removeprefix("out.") for x in lines if x.startswith("out.")]
+        lines = lines[: len(names)]
+        got = [x.split(" = ", 1)[0] for x in lines]
+        assert got == list(matlab_common.pose_names(conv.poses).values()), fmt
+        assert len(set(got)) == len(names) and all(matlab_ident.fullmatch(g) for g in got)
+        assert not set(got) & {"robot", "L", "pi", "end", "for", "function"}
+        for name, line in zip(names, lines, strict=True):
+            ident = line.split(" = ", 1)[0]
+            assert (undo_one_line(line.split("  % ", 1)[1]) if "  % " in line else ident) == name
+
+
+def test_hostile_pose_names_in_every_destination(ur5, tmp_path):
+    from test_escaping import HOSTILE, SENTINEL, import_scripts
+
+    conv = _with_poses(ur5, list(dict.fromkeys(HOSTILE)))
+    check_pose_names(conv)
+    import_scripts(tmp_path, {"hostile_poses": export.render(conv, "rtb-python")})
+    assert not (tmp_path / SENTINEL).exists()
+
+
+@settings(
+    derandomize=True,
+    max_examples=60,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
+)
+@given(pose_names=st.lists(escaping_names, min_size=1, max_size=6, unique=True))
+def test_any_pose_name_comes_back_from_every_destination(ur5, pose_names):
+    check_pose_names(_with_poses(ur5, pose_names))
