@@ -144,6 +144,7 @@ def test_reserved_names_cover_every_function_the_file_calls():
     used = set(re.findall(r"\b[A-Za-z]\w*\b", code))
     assigned = set(re.findall(r"^\s*(\w+)\s*(?:\([^=]*\))?\s*=(?!=)", code, re.M))
     assigned |= set(re.findall(r"\bfor\s+(\w+)\s*=", code))
+    assigned |= set(re.findall(r"^\s*out\.(\w+)\s*=", code, re.M))  # the poses' struct fields
     for group in re.findall(r"\[([\w ,]+)\]\s*=", code):
         assigned |= {x.strip() for x in group.split(",")}
     for out, _, params in re.findall(r"^function\s+(?:(\[?[\w, ]*\]?)\s*=\s*)?(\w+)\((.*)\)", code, re.M):

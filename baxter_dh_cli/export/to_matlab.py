@@ -56,7 +56,7 @@ LOCAL_FUNCTIONS = frozenset(
 )
 CALLED = frozenset(
     "abs cos cross double error fprintf isempty ischar isnumeric isreal isvector max numel "
-    "sin size strcmp zeros nargin nargout varargin pi".split()
+    "sin size strcmp struct zeros nargin nargout varargin pi".split()
 )
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 
