@@ -176,3 +176,22 @@ def test_a_calibration_beyond_what_a_table_can_hold_is_refused_saying_why(tmp_pa
     path.write_text(urdfgen.serial(joints))
     with pytest.raises(ConversionError, match=r"d = 3\.73\d*e\+06 m.*not rounding.*rtb-python-ets"):
         api.convert(str(path), samples=0)
+
+
+@pytest.mark.parametrize("tol", [1e-4, 2e-3])
+def test_the_end_to_end_tests_catch_a_window_rule(monkeypatch, tmp_path, tol):
+    """With the old window rule put back (an angle within tol of a right angle is one), the
+    calibrated UR5e is idealised (1e-4: its 1.5e-5 and 2.1e-6 misses) or 1.57 (2e-3) is: one of
+    the two end-to-end verdicts above flips."""
+
+    def window(text, value=None):
+        v = float(text) if value is None else value
+        k = round(v / (math.pi / 2))
+        return k if abs(v - k * math.pi / 2) <= tol else None
+
+    monkeypatch.setattr(idealise, "quarter_turns", window)
+    calibrated = api.convert(str(CALIBRATED), base="base", tip="tool0", samples=0)
+    path = tmp_path / "arm5_1_57.urdf"
+    path.write_text(ARM5.read_text().replace("1.5708", "1.57"))
+    rounded = api.convert(str(path), samples=0)
+    assert calibrated.idealisation is not None or rounded.idealisation is None
