@@ -18,8 +18,9 @@ from typing import TYPE_CHECKING, Any
 
 from baxter_dh_cli.errors import ChainError, DHError
 from baxter_dh_cli.model import chain as chain_mod
+from baxter_dh_cli.model import conditioning as conditioning_mod
 from baxter_dh_cli.model import dh, idealise, numbers, verify
-from baxter_dh_cli.source import load
+from baxter_dh_cli.source import load, srdf, urdfcheck
 from baxter_dh_cli.tables import presets
 
 if TYPE_CHECKING:
@@ -44,12 +45,17 @@ class Conversion:
     dynamics: Dynamics | None = None
     placement: str = "conventional"  # dh.PLACEMENTS
     idealisation: Idealisation | None = None  # rounded angles made exact (None: as written)
+    # Pairs of rows whose exact d are long because their axes are nearly parallel.
+    conditioning: tuple[conditioning_mod.IllConditioned, ...] = ()
+    poses: dict[str, tuple[float, ...]] | None = None  # named poses (SRDF), values in variables order
+    pose_notices: tuple[str, ...] = ()  # SRDF states skipped: they lack a chain joint
     calibration: dict | None = None  # the JSON calibration block, for a calibrated chain
 
     @property
     def notices(self) -> tuple[str, ...]:
-        """One line per kind of rounded angle made exact (empty when none was)."""
-        return () if self.idealisation is None else self.idealisation.notices
+        """The rounded angles made exact, the ill-conditioned rows (empty when there are none)."""
+        ideal = () if self.idealisation is None else self.idealisation.notices
+        return tuple(ideal) + tuple(conditioning_mod.notices(self.conditioning)) + self.pose_notices
 
     @property
     def warnings(self) -> tuple[str, ...]:
@@ -101,14 +107,21 @@ def naming(label: str) -> Iterator[None]:
 
 
 def select_chain(
-    urdf: yourdfpy.URDF, chain_name: str | None = None, base: str | None = None, tip: str | None = None
+    urdf: yourdfpy.URDF,
+    chain_name: str | None = None,
+    base: str | None = None,
+    tip: str | None = None,
+    srdf_chains: dict[str, tuple[str, str]] | None = None,
 ) -> tuple[str | None, str | None, str | None]:
-    """(name, base, tip) from --chain or --base/--tip, with a known robot's default."""
+    """(name, base, tip) from --chain or --base/--tip, with a known robot's default; an SRDF's
+    groups with a <chain> (``srdf_chains``) are named chains too."""
     robot = urdf.robot
     links = [link.name for link in robot.links]
     if chain_name is not None:
         if base is not None or tip is not None:
             raise ChainError("--chain cannot be combined with --base/--tip")
+        if srdf_chains and chain_name in srdf_chains:
+            return (chain_name, *srdf_chains[chain_name])
         b, t = presets.resolve(robot.name, links, chain_name)
         return chain_name, b, t
     if base is None and tip is None:
@@ -142,6 +155,7 @@ class Request:
     gravity: Sequence[float] | None = None  # in the URDF root frame; None: 0, 0, -9.81
     dynamics_tolerance: float | None = None  # N·m; None: dynamics.DEFAULT_TOLERANCE
     sandbox: Sandbox | None = None  # what the description may read; None: the default sandbox
+    srdf: str | os.PathLike[str] | None = None  # MoveIt SRDF: named poses and chains (--srdf)
 
 
 def request_of(request: Request | None = None, **fields: Any) -> Request:
@@ -169,9 +183,26 @@ def convert(
     source, urdf = load.load_and_parse(
         input, r.args, r.package_paths, stdin_text=stdin_text, sandbox=r.sandbox
     )
+    described = srdf_of(r.srdf, bundled=input is None)
     with naming(source.label):
-        name, b, t = select_chain(urdf, r.chain, r.base, r.tip)
-    return convert_chain(source, urdf, b, t, r, chain_name=name)
+        chains = None if described is None else described.chains
+        name, b, t = select_chain(urdf, r.chain, r.base, r.tip, chains)
+    return with_poses(convert_chain(source, urdf, b, t, r, chain_name=name), described)
+
+
+def srdf_of(path: str | os.PathLike[str] | None, bundled: bool = False) -> srdf.SRDF | None:
+    """The SRDF given (--srdf), or the bundled Baxter's for the bundled description, or None."""
+    if path is not None:
+        return srdf.read(path)
+    return srdf.read(srdf.BUNDLED_BAXTER) if bundled else None
+
+
+def with_poses(conv: Conversion, described: srdf.SRDF | None) -> Conversion:
+    """The conversion with the SRDF's named poses of its chain (values in variables order)."""
+    if described is None:
+        return conv
+    poses, notices = srdf.poses(described, conv.model.variables)
+    return dataclasses.replace(conv, poses=poses, pose_notices=tuple(notices))
 
 
 def convert_chain(
@@ -203,7 +234,7 @@ def convert_chain(
     with naming(source.label):
         written, solved, rounding = solve_chain(urdf, base, tip, r.exact)
         model = numbers.written(dh.solve(solved, r.convention, r.placement))
-        _refuse_far(model)
+        _refuse_far(model, r.exact)
     lap("solve")
     report, idealisation, the_chain = None, None, written
     if rounding is not None:  # rounded angles made exact: verified against the idealised chain
@@ -235,7 +266,8 @@ def convert_chain(
         )
         dyn = Dynamics(dyn.inertials, dyn.bodies, dyn_report, dyn.gravity)
     lap("dynamics")
-    return Conversion(source, the_chain, chain_name, model, report, dyn, r.placement, idealisation)
+    ill = conditioning_mod.ill_conditioned(the_chain, model)
+    return Conversion(source, the_chain, chain_name, model, report, dyn, r.placement, idealisation, ill)
 
 
 def convert_given_chain(
@@ -259,8 +291,9 @@ def convert_given_chain(
         report = verify.check(the_chain, model, samples=r.samples, seed=r.seed, tolerance=r.tolerance)
     with naming(source.label):
         dyn = dynamics_of(urdf, the_chain, model, r.gravity)
+    ill = conditioning_mod.ill_conditioned(the_chain, model)
     return Conversion(
-        source, the_chain, chain_name, model, report, dyn, r.placement, None, calibration=calibration
+        source, the_chain, chain_name, model, report, dyn, r.placement, None, ill, calibration=calibration
     )
 
 
@@ -276,14 +309,21 @@ def solve_chain(
     written = chain_mod.extract(urdf, base, tip)
     if exact:
         return written, written, None
-    rounding = idealise.Rounding()
+    rounding = idealise.Rounding(urdfcheck.written(urdf))
     cleaned = chain_mod.extract(urdf, base, tip, ideal=rounding)
     return written, cleaned, (rounding if rounding.changed else None)
 
 
-def _refuse_far(model: dh.DHModel) -> None:
-    """No table carries a length the input check would refuse (a rounded angle kept --exact)."""
+def _refuse_far(model: dh.DHModel, exact: bool = True) -> None:
+    """No table carries a length the input check would refuse (a rounded angle kept --exact, or
+    axes written nearly parallel on purpose: a calibration a few 1e-7 rad off)."""
     from baxter_dh_cli.source.urdfcheck import MAX_GEOMETRY
+
+    hint = (
+        "leave out --exact"
+        if exact
+        else "the axes are written so (not rounding); use the URDF itself or -f rtb-python-ets"
+    )
 
     for row in model.rows:
         for key in ("d", "a", "offset"):
@@ -293,12 +333,12 @@ def _refuse_far(model: dh.DHModel) -> None:
             if abs(value) > MAX_GEOMETRY:
                 raise DHError(
                     f"joint '{row.joint}': the exact table needs {key} = {value:.6g} m, beyond the "
-                    f"{MAX_GEOMETRY:g} m a description may hold (nearly parallel axes); leave out --exact"
+                    f"{MAX_GEOMETRY:g} m a description may hold (nearly parallel axes); {hint}"
                 )
     for key in ("base", "tool"):
         far = float(abs(getattr(model, key)[:3, 3]).max())
         if far > MAX_GEOMETRY:
             raise DHError(
                 f"the exact table's {key} lies {far:.6g} m away, beyond the {MAX_GEOMETRY:g} m a "
-                f"description may hold (nearly parallel axes); leave out --exact"
+                f"description may hold (nearly parallel axes); {hint}"
             )

@@ -59,9 +59,13 @@ def document(conv) -> dict:
         "joints": joints,
         "variables": list(model.variables),
         "verification": verification(conv.report),
+        "conditioning": conditioning(getattr(conv, "conditioning", ())),
     }
     if getattr(conv, "calibration", None) is not None:
         doc["calibration"] = conv.calibration
+    poses = getattr(conv, "poses", None)
+    if poses:
+        doc["poses"] = {name: [float(v) for v in values] for name, values in poses.items()}
     dyn = getattr(conv, "dynamics", None)
     if dyn is not None and dyn.report is not None:
         doc["dynamics_verification"] = dynamics_verification(dyn.report)
@@ -75,9 +79,24 @@ def idealisation(ideal) -> dict | None:
     return {
         "angles": dict(ideal.rounding.angles),
         "axes": dict(ideal.rounding.axes),
+        "written": {joint: list(values) for joint, values in ideal.rounding.values.items()},
         "max_position_mm": ideal.distance.max_position_mm,
         "max_orientation_mrad": ideal.distance.max_orientation_mrad,
     }
+
+
+def conditioning(found) -> list[dict]:
+    """The pairs of rows whose axes are nearly parallel and whose exact d are long."""
+    return [
+        {
+            "rows": list(c.rows),
+            "joints": list(c.joints),
+            "angle_rad": c.angle,
+            "normal_distance_m": c.distance,
+            "d_per_urad_m": c.d_per_urad,
+        }
+        for c in found
+    ]
 
 
 def dynamics_verification(rep) -> dict:
