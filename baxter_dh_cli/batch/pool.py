@@ -40,6 +40,10 @@ def worker_count(jobs: int, tasks: int) -> int:
 def _serve(conn, fn, parent: int) -> None:
     """A worker: tasks in, results out, until the pipe closes or says stop."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    # The parent's SIGTERM handler (raise SystemExit, to unwind) is inherited by the fork; here
+    # it would be swallowed as a task's failure and the worker would wait to be killed. A worker
+    # writes nothing and holds no temporary file: the parent's SIGTERM ends it on the spot.
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if hasattr(signal, "pthread_sigmask"):  # blocked by the parent around the fork
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     die_with_parent(parent)
@@ -53,7 +57,7 @@ def _serve(conn, fn, parent: int) -> None:
         index, item = task
         try:
             result = (True, fn(item))
-        except BaseException as e:  # noqa: BLE001 - reported as that task's failure
+        except Exception as e:  # noqa: BLE001 - reported as that task's failure
             result = (False, f"{type(e).__name__}: {e}")
         try:
             conn.send((index, result))
@@ -197,16 +201,29 @@ def _sigint_blocked():
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
-def _stop(workers: list[_Worker]) -> None:
-    """End every worker and reap it: at once, whatever task it is on."""
+def _stop(workers: list[_Worker], grace: float = 2.0) -> None:
+    """End every worker and reap it: at once, whatever task it is on.
+
+    Every worker is sent SIGTERM before any is waited for, and they are waited for together
+    (one ``grace`` for all, not one per worker); those still alive then are killed together.
+    """
+    import time
+
     for w in workers:
         if w.process.is_alive():
             w.process.terminate()
+    deadline = time.monotonic() + grace
+    alive = [w for w in workers if w.process.is_alive()]
+    while alive:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            break
+        connection.wait([w.process.sentinel for w in alive], timeout=left)
+        alive = [w for w in alive if w.process.is_alive()]
+    for w in alive:
+        w.process.kill()
     for w in workers:
-        w.process.join(timeout=2)
-        if w.process.is_alive():
-            w.process.kill()
-            w.process.join()
+        w.process.join()
         try:
             w.conn.close()
         except OSError:
