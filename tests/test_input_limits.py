@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import textwrap
@@ -153,8 +154,8 @@ OVERFLOWS = {
     "mimic multiplier": (dict(mult3="1e300"), ['<joint name="j3">', 'multiplier="1e300"', "out of range"]),
     "mimic offset": (dict(mult3="1", off3="1e300"), ['<joint name="j3">', 'offset="1e300"', "out of range"]),
     "joint limits": (
-        dict(limit3='lower="1e308" upper="1e308"'),
-        ['<joint name="j3">', '<limit lower="1e308">', "out of range"],
+        dict(limit3='lower="-1" upper="inf"'),
+        ['<joint name="j3">', '<limit upper="inf">', "finite"],
     ),
     # Each multiplier in range, their product along mimic-of-mimic not.
     "product of multipliers": (
@@ -207,15 +208,62 @@ def test_numbers_in_range_still_convert_without_warnings(tmp_path):
 # --- joint limits ----------------------------------------------------------------------------
 
 
-def test_inverted_limits_are_refused_naming_the_joint(tmp_path):
-    r, out = convert_process(tmp_path, arm(mult2=None, mult3=None, limit3='lower="1" upper="-1"'))
-    assert r.returncode == 1, r.stderr
-    line = one_line_error(r.stderr)
-    text = arm(mult2=None, mult3=None)
-    at = text.splitlines().index(next(x for x in text.splitlines() if '<joint name="j3"' in x)) + 1
-    expected = f'arm.urdf:{at}: <joint name="j3">: <limit lower="1" upper="-1">: lower is above upper'
-    assert expected in line, line
-    assert not out.exists()
+def _line_of_j3(text: str) -> int:
+    return text.splitlines().index(next(x for x in text.splitlines() if '<joint name="j3"' in x)) + 1
+
+
+UNLIMITED = {
+    # Bullet's "no limit" (pybullet_data's cube_no_rotation.urdf)
+    "lower above upper": ('lower="1" upper="-1"', 'lower is above upper, Bullet\'s "no limit"'),
+    # Gazebo's "unlimited" (a drone's rotor joints)
+    "±1e16": ('lower="-1e16" upper="1e16"', 'a bound of 1e+06 or more, as Gazebo writes "unlimited"'),
+    "one side 1e308": ('lower="0" upper="1e308"', "a bound of 1e+06 or more"),
+    "exactly 1e6": ('lower="-1e6" upper="0"', "a bound of 1e+06 or more"),
+}
+
+
+@pytest.mark.parametrize("case", list(UNLIMITED))
+def test_limits_that_bound_nothing_are_read_as_unlimited_naming_the_joint(tmp_path, case):
+    """A limit is a bound, not a length (issue 18): the chain converts, the joint without qlim
+    as a continuous joint is, and a notice (even with -q) names the file, line and joint."""
+    limit, reason = UNLIMITED[case]
+    text = arm(mult2=None, mult3=None, limit3=limit)
+    r, out = convert_process(tmp_path, text)
+    assert r.returncode == 0, r.stderr
+    (line,) = r.stderr.splitlines()  # no numpy RuntimeWarning either
+    assert line.startswith(
+        f'warning: {tmp_path / "arm.urdf"}:{_line_of_j3(text)}: <joint name="j3">: <limit '
+    ), line
+    assert reason in line and line.endswith(": read as unlimited"), line
+    doc = json.loads(out.read_text())
+    assert [j["qlim"] for j in doc["joints"]] == [[-1, 1], [-1, 1], None]
+    assert doc["verification"]["passed"]
+
+
+def test_999999_is_still_a_limit(tmp_path):
+    """rtb-data's mobile bases write ±999999: below 1e6, a limit as written."""
+    r, out = convert_process(tmp_path, arm(mult2=None, mult3=None, limit3='lower="-999999" upper="999999"'))
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    assert json.loads(out.read_text())["joints"][2]["qlim"] == [-999999, 999999]
+
+
+def test_an_unlimited_joint_is_exported_as_a_continuous_one(tmp_path):
+    """Every format writes the unlimited joint as it writes a continuous joint (the same text
+    but for the provenance: the file's name and sha256)."""
+    from baxter_dh_cli import api, export
+
+    unlimited = arm(mult2=None, mult3=None, limit3='lower="1" upper="-1"')
+    continuous = unlimited.replace('<joint name="j3" type="revolute">', '<joint name="j3" type="continuous">')
+    convs = []
+    for text in (unlimited, continuous):
+        source = tmp_path / "arm.urdf"
+        source.write_text(text)
+        convs.append(api.convert(source, samples=20))
+    assert convs[0].model.rows == convs[1].model.rows
+    for fmt in export.FORMATS:
+        texts = [export.render(c, fmt) for c in convs]
+        kept = [[x for x in t.splitlines() if "sha256" not in x] for t in texts]
+        assert kept[0] == kept[1], fmt
 
 
 def test_equal_limits_lock_the_joint_and_convert(tmp_path):

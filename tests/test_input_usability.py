@@ -98,7 +98,9 @@ def test_broken_mimic_on_the_chain_stays_an_error(tmp_path):
     assert not out.exists()
 
 
-def test_inverted_limits_off_the_chain_are_a_warning(tmp_path):
+def test_inverted_limits_off_the_chain_say_nothing(tmp_path):
+    """lower above upper is Bullet's "no limit" (issue 18): not a defect; a joint off the chain
+    is not in the output, so nothing is said about it."""
     text = gripper().replace('<limit lower="0" upper="0.04"', '<limit lower="0.04" upper="0"', 1)
     r = run(
         "convert",
@@ -111,10 +113,7 @@ def test_inverted_limits_off_the_chain_are_a_warning(tmp_path):
         input=text.replace('<mimic joint="finger1"/>', ""),
     )
     assert r.exit_code == 0, r.stderr
-    (line,) = r.stderr.strip().splitlines()
-    assert (
-        line.startswith("warning: -:") and '<joint name="finger1">' in line and "lower is above upper" in line
-    )
+    assert r.stderr == ""
 
 
 # --- item 14: unknown xacro arguments --------------------------------------------------------
@@ -234,15 +233,31 @@ def test_error_in_a_xacro_file_names_its_own_line(tmp_path):
 
 def test_error_in_a_macro_names_the_line_of_the_included_file(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # the include is shown relative to the current folder
-    top = xacro_files(tmp_path, lower="1")
+    top = xacro_files(tmp_path, lower="-1e400")
     r = run("convert", top.name, "-f", "json", "-q")
     assert r.exit_code == 1
     (line,) = r.stderr.strip().splitlines()
     at = line_of(PARTS, '<joint name="${name}"')
+    assert line.startswith(
+        f'error: parts.xacro:{at} (via {top.name}): <joint name="j2">: <limit lower="-1e400">'
+    ), line
+
+
+def test_a_notice_in_a_macro_names_the_line_of_the_included_file(tmp_path, monkeypatch):
+    """lower above upper (Bullet's "no limit") is read as unlimited: said even with -q, at the
+    line of the file that writes the joint."""
+    monkeypatch.chdir(tmp_path)
+    top = xacro_files(tmp_path, lower="1")
+    r = run("convert", top.name, "-f", "json", "-q")
+    assert r.exit_code == 0, r.stderr
+    (line,) = r.stderr.strip().splitlines()
+    at = line_of(PARTS, '<joint name="${name}"')
     assert line == (
-        f'error: parts.xacro:{at} (via {top.name}): <joint name="j2">: <limit lower="1" upper="-1">: '
-        "lower is above upper"
+        f'warning: parts.xacro:{at} (via {top.name}): <joint name="j2">: <limit lower="1" upper="-1">: '
+        'lower is above upper, Bullet\'s "no limit": read as unlimited'
     )
+    doc = json.loads(r.stdout)
+    assert [j["qlim"] for j in doc["joints"]] == [[-1.0, 1.0], None]
 
 
 def test_the_expanded_urdf_carries_no_line_marks(tmp_path):

@@ -169,10 +169,6 @@ EXPECTED_CHAIN_REFUSALS: dict[tuple[str, str], tuple[str, str]] = {
         ("pybullet_data/humanoid/humanoid.urdf", tip): ("is spherical", SPHERICAL)
         for tip in ("neck", "left_wrist", "right_wrist", "left_ankle", "right_ankle")
     },
-    ("pybullet_data/cube_no_rotation.urdf", "baseLink"): (
-        "lower is above upper",
-        'Bullet\'s "no limit", <limit lower="1" upper="-1">, which URDF does not define (issue 12)',
-    ),
     **{
         (label, tip): ("which is not on the chain", OFF_CHAIN_MASTER)
         for label, tip in (
@@ -578,17 +574,31 @@ def test_unlimited_limits_are_sampled_in_a_useful_range():
     assert np.abs(q[:, 2:]).max() > math.pi  # beyond one half turn: the wrap-around is exercised
 
 
-def test_lower_above_upper_is_refused_naming_the_joint():
+def test_lower_above_upper_is_read_as_unlimited_naming_the_joint():
     """pybullet_data's cube_no_rotation.urdf writes lower="1" upper="-1" (Bullet's "no limit",
-    undefined in URDF): refused with the joint named (issue 12); lower = upper locks a joint."""
+    undefined in URDF): read as unlimited, as a continuous joint, with a notice naming the joint
+    (issue 18; refused before); lower = upper locks a joint."""
     text = _urdf(
         _link("world", "x", "cube")
         + _joint("x_to_world", "world", "x", type="prismatic", axis="1 0 0", limit=(1, -1))
         + _joint("spin", "x", "cube", limit=(0.5, 0.5))
     )
-    refusal = 'x_to_world">: <limit lower="1" upper="-1">: lower is above upper'
-    with pytest.raises(ConversionError, match=refusal):
-        _convert_inline(text)
+    chain, _ = _convert_inline(text)
+    assert [j.qlim for j in chain.joints] == [None, (0.5, 0.5)]
+    (notice,) = chain.warnings
+    assert 'x_to_world">: <limit lower="1" upper="-1">: lower is above upper' in notice, notice
+    assert notice.endswith("read as unlimited")
+
+
+def test_cube_no_rotation_converts_its_prismatic_joints_as_unlimited():
+    from baxter_dh_cli import api
+
+    conv = api.convert(PYBULLET / "cube_no_rotation.urdf", samples=50)
+    assert [j.type for j in conv.chain.joints][:3] == ["prismatic"] * 3
+    assert all(row.qlim is None for row in conv.model.rows)
+    named = [n.split('<joint name="')[1].split('"')[0] for n in conv.warnings]
+    assert named == ["x_to_world", "y_to_x", "z_to_y"]
+    assert conv.report is not None and conv.report.passed
 
 
 @pytest.mark.parametrize("tilt", [0.0, 1e-4, 1e-7])

@@ -249,7 +249,7 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
     rows = zip(model.rows, conv.chain.joints, moving_bodies, joint_names, moving, strict=True)
     for k, (row, urdf_joint, body, joint, factors) in enumerate(rows, start=1):
         if row.qlim is None:
-            qlim = f"none (continuous): PositionLimits +-{number(UNLIMITED)} stand for none"
+            qlim = f"none (continuous or unlimited): PositionLimits +-{number(UNLIMITED)} stand for none"
         else:
             qlim = f"[{exact(row.qlim[0])}, {exact(row.qlim[1])}]"
         lines += [

@@ -111,7 +111,9 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
     lines += [f"% Robot name '{robot}' is written as the identifier {robot_name!r}.", ""]
     flag = "'standard'" if model.convention == "standard" else "'modified'"
     for i, row in enumerate(model.rows, start=1):
-        qlim = "none (continuous)" if row.qlim is None else f"[{exact(row.qlim[0])}, {exact(row.qlim[1])}]"
+        qlim = "none (continuous or unlimited)"
+        if row.qlim is not None:
+            qlim = f"[{exact(row.qlim[0])}, {exact(row.qlim[1])}]"
         lines.append(f"% link {i}: joint '{matlab_comment(row.joint)}' ({row.type}), qlim {qlim}")
         fixed = f"'d', {number(row.d)}" if row.type == "revolute" else f"'theta', {number(row.theta)}"
         parts = [

@@ -51,8 +51,9 @@ class Chain:
 
     Mimic joints are dependent: a mimic joint's value is ``multiplier * q[master] + offset``,
     the master a joint of the chain (``extract`` refuses a row whose master is off the chain: it
-    would stand still while the robot's own joint moves it). ``warnings``: defects of the
-    description off the chain, which do not touch it (``urdfcheck.defects``).
+    would stand still while the robot's own joint moves it). ``warnings``: the chain's joints
+    whose limits are read as unlimited (``_qlim``), then defects of the description off the
+    chain, which do not touch it (``urdfcheck.defects``): said even with -q.
     """
 
     robot: str
@@ -209,23 +210,27 @@ def urdf_origin(element) -> np.ndarray:
     return np.eye(4) if element.origin is None else np.array(element.origin, dtype=float)
 
 
-def _qlim(joint) -> tuple[float, float] | None:
+def _qlim(joint, notices: dict[str, str] | None = None) -> tuple[tuple[float, float] | None, str | None]:
     """(lower, upper) of a revolute or prismatic joint's <limit>, None for a continuous joint or
-    one without <limit>.
+    one without <limit>; and the notice if the limit is read as unlimited.
 
     As the URDF specification says, an absent lower or upper is 0 (a <limit> with neither locks
-    the joint at 0). lower > upper is refused (``urdfcheck`` names the joint and its line;
-    pybullet_data writes it for "no limit", which URDF does not define).
+    the joint at 0). A limit that bounds nothing, lower > upper (Bullet's "no limit") or a bound
+    of ``urdfcheck.UNLIMITED`` or more (Gazebo's ±1e16), is no limit: None, as a continuous
+    joint's, with a notice naming the joint (``notices``: urdfcheck's, with file and line).
     """
     if joint.type == "continuous" or joint.limit is None:
-        return None
+        return None, None
     lower, upper = joint.limit.lower, joint.limit.upper
     lower = 0.0 if lower is None else float(lower)
     upper = 0.0 if upper is None else float(upper)
-    if lower > upper:
-        shown = f'<limit lower="{lower:g}" upper="{upper:g}">'
-        raise ChainError(f"joint '{joint.name}': {shown}: lower is above upper")
-    return (lower, upper)
+    reason = urdfcheck.unlimited_reason(lower, upper)
+    if reason is None:
+        return (lower, upper), None
+    notice = (notices or {}).get(joint.name)
+    if notice is None:  # a URDF not read by load.parse: no file and line to name
+        notice = f'joint \'{joint.name}\': <limit lower="{lower:g}" upper="{upper:g}">: {reason}'
+    return None, notice
 
 
 def mimic_of(tree: Tree, joint, in_chain: set[str]) -> Mimic | None:
@@ -275,7 +280,9 @@ def extract(urdf, base: str | None = None, tip: str | None = None, ideal=None) -
     up, joints = tree.route(base, tip)
     in_chain = {j.name for j in joints if j.type in MOVING}
     defects = urdfcheck.defects(urdf)
-    for j in joints:  # a broken mimic or inverted limits on the chain: the first one met
+    unlimited = urdfcheck.unlimited(urdf)
+    notices: list[str] = []  # limits read as unlimited, on the chain
+    for j in joints:  # a broken mimic on the chain: the first one met
         if j.name in in_chain and j.name in defects:
             raise URDFError(defects[j.name])
     moving: list[Joint] = []
@@ -298,6 +305,9 @@ def extract(urdf, base: str | None = None, tip: str | None = None, ideal=None) -
         if ideal is not None:
             axis = ideal.axis(j, axis)
         mimic = mimic_of(tree, j, in_chain)
+        qlim, notice = _qlim(j, unlimited)
+        if notice is not None:
+            notices.append(notice)
         moving.append(
             Joint(
                 name=j.name,
@@ -305,7 +315,7 @@ def extract(urdf, base: str | None = None, tip: str | None = None, ideal=None) -
                 urdf_type=j.type,
                 origin=tf.frozen(pending @ origin_of(j)),
                 axis=tf.frozen(axis),
-                qlim=_qlim(j),
+                qlim=qlim,
                 parent=j.parent,
                 child=j.child,
                 mimic=mimic,
@@ -315,7 +325,9 @@ def extract(urdf, base: str | None = None, tip: str | None = None, ideal=None) -
     if not moving:
         raise ChainError(f"the chain '{base}' -> '{tip}' has no moving joints: there is nothing to convert")
     links = (base,) + tuple(j.parent for j in up) + tuple(j.child for j in joints)
-    warnings = tuple(f"{msg} (off the chain: ignored)" for j, msg in defects.items() if j not in in_chain)
+    warnings = tuple(notices) + tuple(
+        f"{msg} (off the chain: ignored)" for j, msg in defects.items() if j not in in_chain
+    )
     the_chain = Chain(tree.name, base, tip, tuple(moving), tf.frozen(pending), links, tuple(fixed), warnings)
     # A loop of mimic joints within the chain: the one check is expand's (ChainError). A parsed
     # description never has one (urdfcheck refuses it); a yourdfpy URDF from elsewhere might.

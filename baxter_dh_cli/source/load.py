@@ -183,7 +183,7 @@ def parse(text: str, filename: str = "<string>"):
     and joints only: visuals, collisions and materials play no part in the kinematics, and it
     would fail with bare Python errors on geometry it does not know.
     """
-    root, defects = urdfcheck.checked(text, filename, _LOCATIONS.get(text))
+    root, defects, unlimited = urdfcheck.checked(text, filename, _LOCATIONS.get(text))
     import yourdfpy
 
     try:
@@ -191,7 +191,7 @@ def parse(text: str, filename: str = "<string>"):
         urdf = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
     except Exception as e:  # our check should have caught it; never show a traceback
         raise URDFError(f"{filename}: yourdfpy could not read the URDF: {e}") from None
-    urdfcheck.record(urdf, defects)  # a broken mimic, inverted limits: errors on a chain only
+    urdfcheck.record(urdf, defects, unlimited)  # a broken mimic: an error on a chain only
     return urdf
 
 

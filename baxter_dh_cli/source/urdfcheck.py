@@ -23,9 +23,12 @@ MAX_GEOMETRY = 1e6
 # products with lengths and speeds overflow in the mass-property merges and the dynamics: refused
 # as out of range, as the origins of <inertial> are beyond MAX_GEOMETRY.
 MAX_INERTIAL = 1e12
-# Joint limits (rad, m; and the other numbers of a <limit>) beyond this overflow the sampled
-# configurations of a joint locked or limited out there (real "unlimited" joints write 999999).
-MAX_LIMIT = 1e12
+# A joint limit is a bound, not a length: one this far out (rad or m) bounds nothing a robot
+# reaches. Gazebo writes "unlimited" as ±1e16, rtb-data's mobile bases ±999999 (kept: below
+# this). Such a joint, and one whose lower is above its upper (Bullet's "no limit"), is read as
+# unlimited, as a continuous joint is, with a notice naming it (``unlimited``). The other numbers
+# of a <limit> (effort, velocity) play no part in the kinematics: finite is all they must be.
+UNLIMITED = 1e6
 
 # A DOCTYPE without an internal subset or an external identifier declares nothing: harmless.
 _BARE_DOCTYPE = re.compile(r"<!DOCTYPE\s+[^\s\[>]+\s*>")
@@ -243,7 +246,8 @@ def check(text: str, filename: str = "<string>"):
 
 
 def checked(text: str, filename: str = "<string>", locations: list | None = None):
-    """``check``'s root, and the defects that matter only on a chain (joint name -> the error).
+    """``check``'s root, the defects that matter only on a chain (joint name -> the error), and
+    the joints whose limits are read as unlimited (joint name -> the notice, ``_check_limits``).
 
     ``locations``: where each element of ``text`` comes from (``file:line`` in document order,
     None where unknown), for a xacro expansion: messages name those lines, not the expansion's.
@@ -261,9 +265,9 @@ def checked(text: str, filename: str = "<string>", locations: list | None = None
     links = _check_links(filename, root, read)
     joints = _check_joints(filename, root, links, read)
     defects = _check_mimic(filename, joints)
-    defects.update(_check_limits(filename, joints, defects))
+    unlimited = _check_limits(filename, joints, defects)
     _check_tree(filename, root, links, joints)
-    return root, defects
+    return root, defects, unlimited
 
 
 # Defects that matter only on a chain, kept on the URDF object parsed from a checked description
@@ -271,11 +275,14 @@ def checked(text: str, filename: str = "<string>", locations: list | None = None
 # ``chain.extract`` refuses a chain through one and names the others in warnings: a finger's
 # broken mimic must not refuse the arm.
 _DEFECTS = "_baxter_dh_defects"
+_UNLIMITED = "_baxter_dh_unlimited"
 
 
-def record(urdf, found: dict[str, str]) -> None:
-    """Keep ``checked``'s defects with the URDF object parsed from the same text."""
+def record(urdf, found: dict[str, str], unlimited: dict[str, str] | None = None) -> None:
+    """Keep ``checked``'s defects (and notices of limits read as unlimited) with the URDF object
+    parsed from the same text."""
     setattr(urdf, _DEFECTS, dict(found))
+    setattr(urdf, _UNLIMITED, dict(unlimited or {}))
 
 
 def defects(urdf) -> dict[str, str]:
@@ -283,17 +290,34 @@ def defects(urdf) -> dict[str, str]:
     return getattr(urdf, _DEFECTS, None) or {}
 
 
+def unlimited(urdf) -> dict[str, str]:
+    """The notices recorded for ``urdf``'s joints whose limits are read as unlimited (joint name
+    -> the notice, naming the file, line and element)."""
+    return getattr(urdf, _UNLIMITED, None) or {}
+
+
+def unlimited_reason(lower: float, upper: float) -> str | None:
+    """Why a revolute or prismatic joint's (lower, upper) is read as no limit, None if it is a limit."""
+    if lower > upper:
+        return 'lower is above upper, Bullet\'s "no limit": read as unlimited'
+    if max(abs(lower), abs(upper)) >= UNLIMITED:
+        return f'a bound of {UNLIMITED:g} or more, as Gazebo writes "unlimited": read as unlimited'
+    return None
+
+
 def _check_limits(filename: str, joints: dict, defects: dict) -> dict:
-    """``lower`` above ``upper`` on a revolute or prismatic joint (continuous ones have no limits)."""
+    """Revolute and prismatic joints whose <limit> is read as no limit (``unlimited_reason``):
+    joint name -> the notice (continuous joints have no limits)."""
     found = {}
     for name, joint in joints.items():
         limit = joint.find("limit")
         if name in defects or limit is None or joint.get("type") not in ("revolute", "prismatic"):
             continue
         lower, upper = float(limit.get("lower", "0")), float(limit.get("upper", "0"))
-        if lower > upper:
+        reason = unlimited_reason(lower, upper)
+        if reason is not None:
             shown = f'<limit lower="{show(limit.get("lower", ""))}" upper="{show(limit.get("upper", ""))}">'
-            found[name] = f"{_where(filename, joint)}: {shown}: lower is above upper"
+            found[name] = f"{_where(filename, joint)}: {shown}: {reason}"
     return found
 
 
@@ -316,7 +340,7 @@ _OPTIONAL_NUMBERS = {
 }
 _INERTIA = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 # A mimic's multiplier and offset beyond MAX_GEOMETRY overflow the joint values they make.
-_OPTIONAL_LIMITS = {"mimic": MAX_GEOMETRY, "limit": MAX_LIMIT}
+_OPTIONAL_LIMITS = {"mimic": MAX_GEOMETRY}
 
 
 def _attrs(parent: str, child: str, *names: str) -> list[str]:
