@@ -214,7 +214,9 @@ def placement_changed(old: str, new: str) -> str | None:
     ):
         return None
     q = np.random.default_rng(0).uniform(-3.0, 3.0, size=(64, len(a.rows)))
-    if np.abs(kinematics.dh_fk(a, q) - kinematics.dh_fk(b, q)).max() > 1e-9:
+    with np.errstate(all="ignore"):  # an overflow is no proof of anything: NaN is not "the same"
+        gap = np.abs(kinematics.dh_fk(a, q) - kinematics.dh_fk(b, q)).max()
+    if not gap <= 1e-9:
         return None
     return f"{before} -> {after}"
 

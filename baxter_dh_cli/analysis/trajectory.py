@@ -103,6 +103,8 @@ def parse_q(text: str, variables, side: str | None, degrees: bool = False) -> np
         raise InputError(
             f"--q {text}: expected zero, tuck, untuck or {len(variables)} numbers q1,...,qn"
         ) from None
+    for i, v in enumerate(values, 1):  # as a table's numbers: finite, within 1e6
+        number_cell(repr(v), f"--q {text}: q{i}")
     if len(values) != len(variables):
         raise InputError(f"--q {text}: {len(values)} values, the chain has {len(variables)} joints")
     q = np.array(values)

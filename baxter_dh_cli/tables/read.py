@@ -20,12 +20,18 @@ import numpy as np
 from baxter_dh_cli.errors import InputError
 from baxter_dh_cli.model import dh
 from baxter_dh_cli.model import transforms as tf
-from baxter_dh_cli.model.chain import Mimic
+from baxter_dh_cli.model.chain import MAX_COUPLING, Mimic
+from baxter_dh_cli.source.urdfcheck import MAX_GEOMETRY
 
 FORMAT = "baxter-dh/1"
 CSV_REQUIRED = ("joint", "type", "theta", "d", "a", "alpha", "offset")
 CSV_OPTIONAL = ("qlim_lower", "qlim_upper", "mimic_joint", "mimic_multiplier", "mimic_offset")
 TYPES = ("revolute", "prismatic")
+# A table's numbers are held to the URDF reader's limits: lengths (d, a, a prismatic offset,
+# base and tool) and angles beyond MAX_GEOMETRY (1e6 m, rad) describe no robot and overflow
+# the forward kinematics (1e308 gives inf and NaN); so do mimic couplings beyond MAX_COUPLING.
+# A qlim bound beyond MAX_GEOMETRY is refused too: a table writes no limit as null or empty.
+MAX_VALUE = MAX_GEOMETRY
 
 
 def read(path: str | Path, convention: str = "standard", like: dh.DHModel | None = None) -> dh.DHModel:
@@ -122,15 +128,17 @@ def from_json(text: str, label: str = "<json>") -> dh.DHModel:
         if qlim is not None:
             if not isinstance(qlim, list) or len(qlim) != 2:
                 raise InputError(f"{where}.qlim: expected [lower, upper] or null")
-            qlim = (_number(qlim[0], f"{where}.qlim"), _number(qlim[1], f"{where}.qlim"))
+            qlim = _qlim(
+                _number(qlim[0], f"{where}.qlim[0]"), _number(qlim[1], f"{where}.qlim[1]"), f"{where}.qlim"
+            )
         mimic = item.get("mimic")
         if mimic is not None:
             if not isinstance(mimic, dict) or not isinstance(mimic.get("joint"), str):
                 raise InputError(f"{where}.mimic: expected {{'joint', 'multiplier', 'offset'}}")
             mimic = Mimic(
                 mimic["joint"],
-                _number(mimic.get("multiplier", 1.0), f"{where}.mimic.multiplier"),
-                _number(mimic.get("offset", 0.0), f"{where}.mimic.offset"),
+                _number(mimic.get("multiplier", 1.0), f"{where}.mimic.multiplier", MAX_COUPLING),
+                _number(mimic.get("offset", 0.0), f"{where}.mimic.offset", MAX_COUPLING),
             )
         name = item.get("name")
         if not isinstance(name, str) or not name:
@@ -193,9 +201,10 @@ def from_csv(
         lo, hi = cell.get("qlim_lower", ""), cell.get("qlim_upper", "")
         qlim = None
         if lo or hi:
-            qlim = (
+            qlim = _qlim(
                 number_cell(lo, f"{label}:{lineno}: column 'qlim_lower'"),
                 number_cell(hi, f"{label}:{lineno}: column 'qlim_upper'"),
+                f"{label}:{lineno}: columns 'qlim_lower', 'qlim_upper'",
             )
         if not cell["joint"]:
             raise InputError(f"{label}:{lineno}: empty joint name")
@@ -204,9 +213,13 @@ def from_csv(
             mimic = Mimic(
                 cell["mimic_joint"],
                 number_cell(
-                    cell.get("mimic_multiplier") or "1", f"{label}:{lineno}: column 'mimic_multiplier'"
+                    cell.get("mimic_multiplier") or "1",
+                    f"{label}:{lineno}: column 'mimic_multiplier'",
+                    MAX_COUPLING,
                 ),
-                number_cell(cell.get("mimic_offset") or "0", f"{label}:{lineno}: column 'mimic_offset'"),
+                number_cell(
+                    cell.get("mimic_offset") or "0", f"{label}:{lineno}: column 'mimic_offset'", MAX_COUPLING
+                ),
             )
         elif like is not None and "mimic_joint" not in header:
             # an older CSV without mimic columns: the URDF model's row of the same name has it
@@ -231,21 +244,37 @@ def from_csv(
     )
 
 
-def _number(value, where: str) -> float:
+def _number(value, where: str, limit: float | None = MAX_VALUE) -> float:
+    """A JSON number, finite and at most ``limit`` in magnitude; InputError naming ``where``."""
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
         raise InputError(f"{where}: expected a finite number, not {value!r}")
-    return float(value)
+    return _in_range(float(value), where, limit)
 
 
-def number_cell(text: str, where: str) -> float:
-    """A CSV cell as a finite number; InputError naming ``where`` if it is not one."""
+def number_cell(text: str, where: str, limit: float | None = MAX_VALUE) -> float:
+    """A CSV cell as a finite number, at most ``limit`` in magnitude (None: any finite number);
+    InputError naming ``where`` if it is not one."""
     try:
         value = float(text)
     except ValueError:
         raise InputError(f"{where}: {text!r} is not a number") from None
     if not math.isfinite(value):
         raise InputError(f"{where}: {text!r} is not a finite number")
+    return _in_range(value, where, limit)
+
+
+def _in_range(value: float, where: str, limit: float | None) -> float:
+    if limit is not None and abs(value) > limit:
+        raise InputError(f"{where}: {value:g} is out of range (more than {limit:g} in magnitude)")
     return value
+
+
+def _qlim(lower: float, upper: float, where: str) -> tuple[float, float]:
+    if lower > upper:
+        raise InputError(
+            f"{where}: lower {lower:g} is above upper {upper:g} (no limit is written null or empty)"
+        )
+    return (lower, upper)
 
 
 def _matrix(value, where: str) -> np.ndarray:
