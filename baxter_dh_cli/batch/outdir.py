@@ -24,6 +24,11 @@ NAME_MAX = 100
 _UNSAFE = re.compile(r"[^A-Za-z0-9_-]")
 _HASH = 10  # hex digits of sha256 that keep two shortened names apart
 MAX_READ = 64 * 1024 * 1024  # a committed output larger than this is not one
+# Names Windows reserves for devices, whatever the case and the extension (nul.json is NUL):
+# a file of that name cannot be created or checked out there.
+RESERVED = frozenset(
+    ["CON", "PRN", "AUX", "NUL"] + [f"{dev}{n}" for dev in ("COM", "LPT") for n in range(10)]
+)
 
 
 class NotText(OutputError):
@@ -44,6 +49,22 @@ def safe_part(text: str, limit: int = NAME_MAX) -> str:
         digest = hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:_HASH]
         safe = safe[: limit - _HASH - 1] + "-" + digest
     return safe
+
+
+def portable(name: str) -> str:
+    """``name`` (a file name of the safe alphabet) with a ``_`` after a stem Windows reserves
+    (``CON.json`` -> ``CON_.json``, ``nul_x.m`` stays): one that every file system can hold.
+
+    Two such names that differ only in case are still one file on macOS and Windows: the
+    batch refuses the second (``key``)."""
+    stem, dot, rest = name.partition(".")
+    return f"{stem}_{dot}{rest}" if stem.upper() in RESERVED else name
+
+
+def key(name: str) -> str:
+    """What makes two output names one file somewhere: case-insensitive file systems (macOS,
+    Windows) hold ``Tip.json`` and ``tip.json`` as one."""
+    return name.casefold()
 
 
 def inside(folder: str | os.PathLike, name: str) -> Path:

@@ -139,14 +139,16 @@ def output_name(path: str, chain_name: str | None, fmt: str, formats: tuple[str,
     """``<stem>[_<chain>].<ext>``; ``<stem>[_<chain>]_<format>.<ext>`` where another of the
     ``formats`` asked for writes the same suffix (rtb-matlab, rst-matlab and matlab all write .m).
 
-    ``<stem>[_<chain>]`` is made safe (outdir.safe_part): a tip link's name is hostile input.
+    ``<stem>[_<chain>]`` is made safe (outdir.safe_part): a tip link's name is hostile input;
+    and portable (outdir.portable): no name Windows reserves for a device (CON, nul, COM1).
     """
     ext = export.suffix(fmt)
     extra = ""
     if any(other != fmt and export.suffix(other) == ext for other in formats):
         extra = "_" + fmt.replace("-", "_")  # still a MATLAB identifier
     base = stem(path) + (f"_{chain_name}" if chain_name else "")
-    return outdir.safe_part(base, outdir.NAME_MAX - len(extra) - len(ext)) + extra + ext
+    # portable adds a character to a reserved stem only: CON and COM1 are far below the limit
+    return outdir.portable(outdir.safe_part(base, outdir.NAME_MAX - len(extra) - len(ext)) + extra + ext)
 
 
 def convert_file(path: str, options: Options, searched: str = "") -> list[Record]:
@@ -226,7 +228,7 @@ def _convert_chain(path, source, urdf, selection, options: Options, timings) -> 
         for fmt in options.formats:
             target, function = output_name(path, name, fmt, options.formats), None
             if fmt == "matlab":  # a function file is called by its name: a valid one, named after it
-                target = matlab_export.file_name(target)
+                target = outdir.portable(matlab_export.file_name(target))
                 function = target[: -len(".m")]
             try:
                 record.texts[fmt] = export.render(

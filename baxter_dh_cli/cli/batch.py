@@ -36,13 +36,20 @@ def run_batch(inputs, out_dir, options, report_path, jobs, check, quiet, err) ->
         options = batch.with_command(options)
     jobs = pool.worker_count(jobs, len(items))
     records = _run(items, options, jobs, err)
-    written: dict[str, str] = {}
+    if report_path:
+        clash = _report_clash(report_path, folder, records)
+        if clash is not None:
+            _line(err, f"error: --report {report_path}: {clash}; write the report outside the outputs' names")
+            return 1
+    written: dict[str, tuple[str, str]] = {}  # output name's key -> (name, whose output)
     for record in records:
         _settle(record, folder, written, check, options.request.tolerance, err)
     for line in dict.fromkeys(w for r in records for w in r.warnings):  # even with -q, as convert says them
         _line(err, f"warning: {line}")
     if not quiet:
         _summary(records, err, check)
+    else:  # -q is "errors only": never no word at all of a batch that fails
+        _errors(records, err)
     if report_path:
         doc = {
             "format": "baxter-dh-report/1",
@@ -64,6 +71,28 @@ def run_batch(inputs, out_dir, options, report_path, jobs, check, quiet, err) ->
     return 1
 
 
+def _report_clash(report_path, folder: Path, records) -> str | None:
+    """Why ``--report`` must not be written where it points: at an output of this batch (which
+    it would replace), on any file system (case-insensitive ones too); None if it may."""
+    import os
+
+    report = Path(os.path.realpath(report_path))
+    if os.path.realpath(folder) != str(report.parent):
+        return None
+    for record in records:
+        for name in record.outputs.values():
+            if outdir.key(name) == outdir.key(report.name):
+                return f"is the output {name} of {record.file}{_chain(record)}"
+    return None
+
+
+def _errors(records, err) -> None:
+    """The error line of every record that failed or differs (the summary's lines, without it)."""
+    for r in records:
+        if r.error is not None and r.status not in ("ok", "unchanged", "skipped"):
+            _line(err, f"{r.file}{_chain(r)}: {r.status}: {r.error}")
+
+
 def _run(items, options, jobs, err) -> list[batch.Record]:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -83,7 +112,9 @@ def _run(items, options, jobs, err) -> list[batch.Record]:
     return [r for i in range(len(items)) for r in results[i]]
 
 
-def _settle(record, folder: Path, written: dict[str, str], check: bool, tolerance: float, err) -> None:
+def _settle(
+    record, folder: Path, written: dict[str, tuple[str, str]], check: bool, tolerance: float, err
+) -> None:
     """Write (or compare) one record's outputs; the record's status says what happened.
 
     Every path is checked to lie inside ``folder`` before it is opened; a problem with one
@@ -97,12 +128,15 @@ def _settle(record, folder: Path, written: dict[str, str], check: bool, toleranc
     if record.status != "ok":
         return
     for name in record.outputs.values():
-        if name in written:
+        taken = written.get(outdir.key(name))
+        if taken is not None:  # never one output over another, on any file system
+            other, by = taken
+            same = "also" if other == name else f"on macOS and Windows the same file as {other},"
             record.status = "failed"
-            record.error = f"output {name} is also the output of {written[name]}; rename one input (or link)"
+            record.error = f"output {name} is {same} the output of {by}; rename one input (or link)"
             return
     for fmt, name in record.outputs.items():
-        written[name] = record.file + _chain(record)
+        written[outdir.key(name)] = (name, record.file + _chain(record))
         shown = folder / name
         text = record.texts[fmt]
         try:

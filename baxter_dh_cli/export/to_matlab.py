@@ -18,7 +18,7 @@ from baxter_dh_cli.errors import DHError
 from baxter_dh_cli.export import common, samples
 from baxter_dh_cli.export.common import exact, with_pi
 from baxter_dh_cli.export.escape import matlab_comment, matlab_format_text
-from baxter_dh_cli.export.names import MATLAB_KEYWORDS, MATLAB_MAX, identifier
+from baxter_dh_cli.export.names import MATLAB_KEYWORDS, MATLAB_MAX, identifier, shortened
 from baxter_dh_cli.export.samples import base_gravity, torque_self_check
 
 SUFFIX = "_fkine"
@@ -45,7 +45,7 @@ def function_name(conv) -> str:
     """NAME_fkine: the robot and chain name as a MATLAB identifier, within namelengthmax."""
     model = conv.model
     label = f"{model.robot}_{conv.chain_name or model.tip_link}"
-    stem = identifier(label, "matlab")[: MATLAB_MAX - len(SUFFIX)].rstrip("_")
+    stem = shortened(identifier(label, "matlab"), MATLAB_MAX - len(SUFFIX), label).rstrip("_")
     return stem + SUFFIX
 
 
@@ -81,9 +81,9 @@ def file_name(name: str) -> str:
     stem = name[: -len(".m")] if name.endswith(".m") else name
     if name_problem(stem) is None:
         return name
-    stem = identifier(stem, "matlab")
+    original, stem = stem, identifier(stem, "matlab")
     if name_problem(stem) is not None:
-        stem = stem[: MATLAB_MAX - len(SUFFIX)] + SUFFIX
+        stem = shortened(stem, MATLAB_MAX - len(SUFFIX), original) + SUFFIX
     return stem + ".m"
 
 
