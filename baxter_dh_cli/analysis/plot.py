@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -84,103 +85,149 @@ def dh_frames(model, q_all, placement: np.ndarray | None = None) -> list[np.ndar
     return [*frames, frames[-1] @ model.tool]
 
 
-def pose(chain, model, q_all, path, *, title: str, placement=None, model_label="DH", q_model=None) -> None:
+@dataclass(frozen=True)
+class Drawing:
+    """One chain of a pose figure: the chain at ``q_all`` (every chain joint's value), the DH
+    ``model`` at ``q_model`` (every model row's; default q_all), ``placement`` the pose of the
+    model's base link in the chain's base link, and ``base`` the chain's base link in the
+    figure's frame (several chains share one figure: Baxter's two arms in ``base``)."""
+
+    chain: object
+    model: object
+    q_all: np.ndarray
+    placement: np.ndarray | None = None
+    q_model: np.ndarray | None = None
+    model_label: str = "DH"
+    base: np.ndarray | None = None
+
+
+def pose(chain, model, q_all, path, *, title: str, placement=None, model_label="DH", q_model=None, view=None):
     """Draw the chain at q: URDF joint frames and links, the DH frames, base and tool; write path.
 
     ``q_all`` holds every chain joint's value; ``q_model`` every model row's (default q_all);
-    ``placement`` is the pose of the model's base link in the chain's base link.
+    ``placement`` is the pose of the model's base link in the chain's base link; ``view`` the
+    camera's (elevation, azimuth) in degrees.
+    """
+    drawing = Drawing(chain, model, q_all, placement, q_model, model_label)
+    save(pose_figure([drawing], title=title, view=view), path)
+
+
+def poses(drawings: list[Drawing], path, *, title: str, view=None) -> None:
+    """Several chains in one figure (``pose_figure``), written to path."""
+    save(pose_figure(drawings, title=title, view=view), path)
+
+
+# Arrow lengths as fractions of the drawing's span: the DH frames bold, the URDF joint frames
+# thinner and shorter but opaque enough to read against the grid.
+DH_ARROW, URDF_ARROW, TIP_ARROW = 0.09, 0.065, 0.075
+URDF_ARROW_ALPHA = 0.85
+
+
+def pose_figure(drawings: list[Drawing], *, title: str, view=None):
+    """The figure of ``pose``/``poses`` (not written): one or more chains in one 3-D axes.
+
+    Labels are placed after the view is set, in screen space, so that no two overlap
+    (``_place_labels``); each is tied to its point by a thin leader line where it had to move.
     """
     plt = pyplot()
     from matplotlib.lines import Line2D
 
-    urdf = urdf_frames(chain, q_all)
-    dh = dh_frames(model, q_all if q_model is None else q_model, placement)
-    robot = np.array([np.zeros(3), *[f[:3, 3] for f in urdf]])
+    many = len(drawings) > 1
+    parts = []
+    for d in drawings:
+        base = np.eye(4) if d.base is None else np.asarray(d.base, dtype=float)
+        urdf = [base @ f for f in urdf_frames(d.chain, d.q_all)]
+        dh = [base @ f for f in dh_frames(d.model, d.q_all if d.q_model is None else d.q_model, d.placement)]
+        parts.append((d, base, urdf, dh))
+    robot_all = np.array([p for _, base, urdf, _ in parts for p in (base[:3, 3], *[f[:3, 3] for f in urdf])])
     # Nearly parallel axes can put a DH frame kilometres away: such frames are drawn at the edge
     # of the drawing, in their direction, labelled with their distance.
-    center = (robot.min(axis=0) + robot.max(axis=0)) / 2
-    radius = 1.5 * max(float(np.ptp(robot, axis=0).max()), 0.1)
-    far = [float(np.linalg.norm(f[:3, 3] - center)) > radius for f in dh]
-    dh_points = [_toward(f[:3, 3], center, radius) for f in dh]
-    points = np.array([*robot, *dh_points])
+    center = (robot_all.min(axis=0) + robot_all.max(axis=0)) / 2
+    radius = 1.5 * max(float(np.ptp(robot_all, axis=0).max()), 0.1)
+    drawn = []
+    for d, base, urdf, dh in parts:
+        far = [float(np.linalg.norm(f[:3, 3] - center)) > radius for f in dh]
+        drawn.append((d, base, urdf, dh, far, [_toward(f[:3, 3], center, radius) for f in dh]))
+    points = np.array([*robot_all, *[p for *_, pts in drawn for p in pts]])
     span = float(np.ptp(points, axis=0).max()) or 1.0
-    length = 0.07 * span
 
     fig = plt.figure(figsize=POSE_SIZE, dpi=DPI)
     ax = fig.add_subplot(projection="3d")
-    # The robot: its link frames joined in chain order, from the base link's origin to the tip.
-    ax.plot(*robot.T, color="#555555", lw=4, alpha=0.35, solid_capstyle="round")
-    ax.plot(*robot[1:-1].T, "o", color="#555555", ms=5, alpha=0.7)
-    # The DH model: frame origins 0..n joined, then the tool.
-    ax.plot(*np.array(dh_points).T, color="#ff7f0e", lw=1.6, ls="--")
-    for f in urdf[:-1]:
-        _arrows(ax, f, 0.6 * length, alpha=0.45, lw=1.0)
-    for f, away in zip(dh[:-1], far, strict=False):
-        if not away:
-            _arrows(ax, f, length, alpha=1.0, lw=2.0)
-    names = [
-        f"{i} ({np.linalg.norm(f[:3, 3] - center):.3g} m away)" if away else str(i)
-        for i, (f, away) in enumerate(zip(dh[:-1], far, strict=False))
-    ]
-    _labels(ax, dh_points[:-1], names, "#b35900", 0.05 * span, bold=True)
-    _labels(ax, [f[:3, 3] for f in urdf[:-1]], [j.name for j in chain.joints], "#444444", -0.045 * span)
-    ax.scatter(*np.zeros(3), marker="s", s=80, color="black", depthshade=False)
-    ax.text(0, 0, -0.05 * span, f"base: {chain.base_link}", fontsize=9, ha="center", va="top")
-    tip = urdf[-1][:3, 3]
-    ax.scatter(*tip, marker="*", s=220, color="#9467bd", depthshade=False)
-    _arrows(ax, urdf[-1], 0.8 * length, alpha=0.9, lw=1.6)
-    away = 1.0 if dh[-1][:3, 3][2] < tip[2] - 1e-3 * span else -1.0  # away from the model's tool
-    ax.text(
-        *(tip + [0, 0, away * 0.06 * span]),
-        f"tool: {chain.tip_link}",
-        fontsize=9,
-        ha="center",
-        color="#5c3d8a",
-    )
-    dh_tip = dh_points[-1]
-    if np.linalg.norm(dh_tip - tip) > 1e-3 * span:
-        ax.scatter(*dh_tip, marker="*", s=160, color="#ff7f0e", depthshade=False)
-        side = 1.0 if dh_tip[2] >= tip[2] else -1.0  # keep the two tool labels apart
-        ax.text(
-            *(dh_tip + [0, 0, side * 0.1 * span]),
-            f"{model_label} tool",
-            fontsize=9,
-            ha="center",
-            color="#b35900",
-        )
+    labels: list[_Label] = []
+    for d, base, urdf, dh, far, dh_points in drawn:
+        chain = d.chain
+        robot = np.array([base[:3, 3], *[f[:3, 3] for f in urdf]])
+        prefix = f"{chain.tip_link}: " if many else ""
+        # The robot: its link frames joined in chain order, from the base link's origin to the tip.
+        ax.plot(*robot.T, color="#555555", lw=4, alpha=0.35, solid_capstyle="round")
+        ax.plot(*robot[1:-1].T, "o", color="#555555", ms=5, alpha=0.7)
+        # The DH model: frame origins 0..n joined, then the tool.
+        ax.plot(*np.array(dh_points).T, color="#ff7f0e", lw=1.6, ls="--")
+        for f in urdf[:-1]:
+            _arrows(ax, f, URDF_ARROW * span, alpha=URDF_ARROW_ALPHA, lw=1.4, gid="urdf-frame")
+        for f, away in zip(dh[:-1], far, strict=False):
+            if not away:
+                _arrows(ax, f, DH_ARROW * span, alpha=1.0, lw=2.4, gid="dh-frame")
+        names = [
+            f"{i} ({np.linalg.norm(f[:3, 3] - center):.3g} m away)" if away else str(i)
+            for i, (f, away) in enumerate(zip(dh[:-1], far, strict=False))
+        ]
+        labels += _grouped(dh_points[:-1], names, kind="dh", color="#b35900", size=10, bold=True)
+        labels += _grouped([f[:3, 3] for f in urdf[:-1]], [j.name for j in chain.joints], kind="joint")
+        ax.scatter(*base[:3, 3], marker="s", s=80, color="black", depthshade=False)
+        labels.append(_Label(base[:3, 3], f"base: {chain.base_link}", "base", "black", 9))
+        tip = urdf[-1][:3, 3]
+        ax.scatter(*tip, marker="*", s=220, color="#9467bd", depthshade=False)
+        _arrows(ax, urdf[-1], TIP_ARROW * span, alpha=0.9, lw=1.8, gid="tool-frame")
+        labels.append(_Label(tip, f"tool: {chain.tip_link}", "tool", "#5c3d8a", 9))
+        dh_tip = dh_points[-1]
+        if np.linalg.norm(dh_tip - tip) > 1e-3 * span:
+            ax.scatter(*dh_tip, marker="*", s=160, color="#ff7f0e", depthshade=False)
+            labels.append(_Label(dh_tip, f"{prefix}{d.model_label} tool", "tool", "#b35900", 9))
     _equal(ax, points)
+    if view is not None:
+        ax.view_init(elev=float(view[0]), azim=float(view[1]))
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
     ax.set_title(title, fontsize=11)
+    model_labels = list(dict.fromkeys(d.model_label for d in drawings))
+    model_label = " / ".join(model_labels)
     legend = [
         Line2D([], [], color="#555555", lw=4, alpha=0.35, label="URDF: link frames (joints)"),
         Line2D([], [], color="#ff7f0e", lw=1.6, ls="--", label=f"{model_label}: frames 0..n"),
-        *(Line2D([], [], color=c, lw=2, label=f"{a} axis") for c, a in zip(AXIS_COLORS, "xyz", strict=True)),
-        Line2D([], [], color="gray", lw=1, alpha=0.5, label="short, pale arrows: URDF joint frames"),
+        *(
+            Line2D([], [], color=c, lw=2.4, label=f"{a} axis")
+            for c, a in zip(AXIS_COLORS, "xyz", strict=True)
+        ),
+        Line2D([], [], color="gray", lw=2.4, label="long, bold arrows: DH frames"),
+        Line2D(
+            [],
+            [],
+            color="gray",
+            lw=1.4,
+            alpha=URDF_ARROW_ALPHA,
+            label="shorter, thin arrows: URDF joint frames",
+        ),
         Line2D([], [], ls="none", marker="$1$", color="#b35900", label=f"{model_label} frame numbers"),
     ]
     ax.legend(handles=legend, loc="upper left", fontsize=8, framealpha=0.8)
     fig.subplots_adjust(left=0.02, right=0.98, bottom=0.02, top=0.94)
-    save(fig, path)
+    _place_labels(fig, ax, labels, points)
+    return fig
 
 
-def _toward(p: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
-    """p, or the point at ``radius`` from center in p's direction when p is farther."""
-    d = p - center
-    n = float(np.linalg.norm(d))
-    return p if n <= radius else center + d * (radius / n)
+@dataclass
+class _Label:
+    point: np.ndarray  # where it belongs (data coordinates)
+    text: str
+    kind: str  # dh | joint | base | tool: the gid of its artist, "label-<kind>"
+    color: str = "#444444"
+    size: int = 8
+    bold: bool = False
 
 
-def _arrows(ax, frame, length, alpha, lw) -> None:
-    origin = frame[:3, 3]
-    for k, color in enumerate(AXIS_COLORS):
-        ax.quiver(
-            *origin, *(frame[:3, k] * length), color=color, alpha=alpha, linewidth=lw, arrow_length_ratio=0.2
-        )
-
-
-def _labels(ax, points, names, color, dz, bold=False) -> None:
+def _grouped(points, names, *, kind: str, color: str = "#444444", size: int = 8, bold: bool = False):
     """One label per distinct point; frames that share an origin share a label ('1, 2')."""
     groups: list[tuple[np.ndarray, list[str]]] = []
     for p, name in zip(points, names, strict=True):
@@ -190,18 +237,103 @@ def _labels(ax, points, names, color, dz, bold=False) -> None:
                 break
         else:
             groups.append((p, [name]))
-    for p, members in groups:
-        ax.text(
-            p[0],
-            p[1],
-            p[2] + dz,
-            ", ".join(members),
-            fontsize=10 if bold else 8,
-            color=color,
-            fontweight="bold" if bold else "normal",
-            ha="center",
-            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.6},
+    return [_Label(p, ", ".join(members), kind, color, size, bold) for p, members in groups]
+
+
+# Where a label may go, in points from its point: close first, then farther, all around.
+_DIRECTIONS = [(0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1)]
+_DIRECTIONS += [(2, 1), (-2, 1), (2, -1), (-2, -1), (1, 2), (-1, 2), (1, -2), (-1, -2)]
+_RADII = (9, 16, 26, 38, 52, 70, 95, 125)
+_PREFERRED = {"dh": (0, 1), "joint": (0, -1), "base": (0, -1), "tool": (0, -1)}
+
+
+def _place_labels(fig, ax, labels: list[_Label], points) -> None:
+    """Put every label near its point where it overlaps no label placed before it (the DH frame
+    numbers first) nor the marker of another point; a label that had to move gets a thin leader
+    line. In screen space, after the view is set: what the figure shows is what is checked."""
+    from mpl_toolkits.mplot3d import proj3d
+
+    fig.canvas.draw()  # the 3-D projection as the figure is drawn
+    renderer = fig.canvas.get_renderer()
+    proj = ax.get_proj()
+
+    def projected(p):
+        x, y, _ = proj3d.proj_transform(p[0], p[1], p[2], proj)
+        return (x, y), ax.transData.transform((x, y))
+
+    marks = np.array([projected(p)[1] for p in points])
+    taken: list = []
+    for label in sorted(labels, key=lambda lab: ("dh", "base", "tool", "joint").index(lab.kind)):
+        xy, at = projected(label.point)
+        others = marks[np.hypot(*(marks - at).T) >= 1.0]  # the markers of every other point
+        first = _PREFERRED[label.kind]
+        candidates = [(r, d) for r in _RADII for d in [first] + [d for d in _DIRECTIONS if d != first]]
+        text = None
+        for strict in (True, False):  # clear of the other markers too, where there is room
+            for radius, (dx, dy) in candidates:
+                text = _annotate(ax, label, xy, (dx * radius, dy * radius), leader=False)
+                box = text.get_window_extent(renderer).expanded(1.04, 1.1)
+                if not any(box.overlaps(b) for b in taken) and not (
+                    strict and any(box.contains(*m) for m in others)
+                ):
+                    break
+                text.remove()
+                text = None
+            if text is not None:
+                break
+        if text is None:  # nowhere clear (a very crowded figure): where it was first tried
+            radius, (dx, dy) = candidates[0]
+            text = _annotate(ax, label, xy, (dx * radius, dy * radius), leader=False)
+        if radius > _RADII[0]:  # moved away from its point: a leader line says whose it is
+            text.remove()
+            text = _annotate(ax, label, xy, (dx * radius, dy * radius), leader=True)
+        taken.append(text.get_window_extent(renderer).expanded(1.04, 1.1))
+
+
+def _annotate(ax, label: _Label, xy, offset, leader: bool):
+    dx, dy = offset
+    return ax.annotate(
+        label.text,
+        xy=xy,
+        xycoords="data",
+        xytext=offset,
+        textcoords="offset points",
+        ha="center" if dx == 0 else ("left" if dx > 0 else "right"),
+        va="center" if dy == 0 else ("bottom" if dy > 0 else "top"),
+        fontsize=label.size,
+        color=label.color,
+        fontweight="bold" if label.bold else "normal",
+        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.75},
+        gid=f"label-{label.kind}",
+        annotation_clip=False,
+        zorder=1000,  # above every depth-sorted line and arrow of the 3-D axes
+        arrowprops={
+            "arrowstyle": "-",
+            "color": label.color,
+            "lw": 0.6,
+            "alpha": 0.7,
+            "shrinkA": 0,
+            "shrinkB": 2,
+        }
+        if leader
+        else None,
+    )
+
+
+def _toward(p: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
+    """p, or the point at ``radius`` from center in p's direction when p is farther."""
+    d = p - center
+    n = float(np.linalg.norm(d))
+    return p if n <= radius else center + d * (radius / n)
+
+
+def _arrows(ax, frame, length, alpha, lw, gid=None) -> None:
+    origin = frame[:3, 3]
+    for k, color in enumerate(AXIS_COLORS):
+        q = ax.quiver(
+            *origin, *(frame[:3, k] * length), color=color, alpha=alpha, linewidth=lw, arrow_length_ratio=0.25
         )
+        q.set_gid(gid)
 
 
 def _equal(ax, points) -> None:

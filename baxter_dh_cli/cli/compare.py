@@ -272,7 +272,12 @@ def plot(
     allow_path: AllowPaths = (),
     allow_env: AllowEnv = (),
     no_sandbox: NoSandbox = False,
-    chain: ChainName = None,
+    chain: list[str] = typer.Option(
+        [],
+        "--chain",
+        help="A named chain of a known robot (Baxter: left, right, head); repeat it to draw several "
+        "chains in one figure (--chain left --chain right).",
+    ),
     base: BaseLink = None,
     tip: TipLink = None,
     convention: str = typer.Option("standard", "--convention", "-c", help="standard or modified DH frames."),
@@ -283,6 +288,12 @@ def plot(
         metavar="TABLE",
     ),
     title: str | None = typer.Option(None, "--title", help="Replace the figure's title."),
+    view: str | None = typer.Option(
+        None,
+        "--view",
+        help="The camera: elevation and azimuth in degrees, ELEV,AZIM (matplotlib's default: 30,-60).",
+        metavar="ELEV,AZIM",
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No message on stderr."),
 ) -> None:
     """Draw the chain at a configuration: DH frames beside the URDF's joint frames (the paper's Fig. 7, 9).
@@ -293,6 +304,7 @@ def plot(
       baxter-dh plot --pose untuck -o left_untuck.png
       baxter-dh plot --chain right --pose "0,-30,0,60,0,30,0" --degrees -o right.svg
       baxter-dh plot --dh paper --pose tuck -o paper_tuck.png
+      baxter-dh plot --chain left --chain right --pose untuck --view 20,-120 -o arms.png
 
     -q is --quiet, as in every command: the pose is --pose (or --q).
 
@@ -305,7 +317,7 @@ def plot(
     cli.check_convention(convention)
     _not_a_pose(cli, input)
     policy = cli.sandbox_policy(allow_path, allow_env, no_sandbox)
-    from baxter_dh_cli.errors import ConversionError
+    from baxter_dh_cli.errors import ConversionError, InputError
 
     try:
         from baxter_dh_cli import output as out
@@ -317,23 +329,62 @@ def plot(
         from baxter_dh_cli.analysis import compare as cmp
         from baxter_dh_cli.analysis import trajectory as traj
 
-        s = _setup(cli, cmp, input, xargs, package_path, chain, base, tip, convention, policy)
-        values = traj.parse_q(q, s.chain.variables, s.side, degrees)
-        model, placement, label = s.derived, None, f"{convention} DH"
-        if dh_table is not None:
-            model, info = cmp.resolve_table(dh_table, s.side, convention, s.derived)
-            link = model.base_link or s.chain.base_link
-            placement = cmp.fixed_transform(s.urdf, s.chain.base_link, link)
-            label = f"{info['label']} ({model.convention} DH)"
-        q_all = s.chain.expand(values)
-        q_model = cmp.table_q(model, s.chain, values)
+        angles = _view(view)
+        chains = list(chain) or [None]
+        if len(chains) > 1 and (base or tip):
+            raise InputError("--base/--tip name one chain: draw several with --chain NAME, once per chain")
+        drawings, names = [], []
+        for one in chains:
+            s = _setup(cli, cmp, input, xargs, package_path, one, base, tip, convention, policy)
+            values = traj.parse_q(q, s.chain.variables, s.side, degrees)
+            model, placement, label = s.derived, None, f"{convention} DH"
+            if dh_table is not None:
+                model, info = cmp.resolve_table(dh_table, s.side, convention, s.derived)
+                link = model.base_link or s.chain.base_link
+                placement = cmp.fixed_transform(s.urdf, s.chain.base_link, link)
+                label = f"{info['label']} ({model.convention} DH)"
+            ch = s.chain
+            # several chains: each drawn from the description's root (Baxter: base)
+            where = None if len(chains) == 1 else cmp.fixed_transform(s.urdf, _root(s.urdf), ch.base_link)
+            q_model = cmp.table_q(model, ch, values)
+            drawings.append(plt_mod.Drawing(ch, model, ch.expand(values), placement, q_model, label, where))
+            names.append((s, label))
+        s, label = names[0]
         ch = s.chain
-        name = f"{ch.robot} {s.chain_name}" if s.chain_name else ch.robot
-        the_title = title or f"{name}: {ch.base_link} → {ch.tip_link}, {label} vs URDF, q = {_label_pose(q)}"
-        plt_mod.pose(
-            ch, model, q_all, output, title=the_title, placement=placement, model_label=label, q_model=q_model
-        )
+        robot = ch.robot
+        if len(chains) == 1:
+            name = f"{robot} {s.chain_name}" if s.chain_name else robot
+            what = f"{ch.base_link} → {ch.tip_link}"
+        else:
+            name = f"{robot} {' + '.join(n.chain_name or n.chain.tip_link for n, _ in names)}"
+            what = f"{len(names)} chains from {_root(s.urdf)}"  # each base and tool is labelled
+        the_title = title or f"{name}: {what}, {label} vs URDF, q = {_label_pose(q)}"
+        plt_mod.poses(drawings, output, title=the_title, view=angles)
         if not quiet:
             cli._say(f"wrote {output}")
     except ConversionError as e:
         raise _fail(cli, e) from None
+
+
+def _view(text: str | None) -> tuple[float, float] | None:
+    """--view ELEV,AZIM in degrees (finite numbers)."""
+    import math
+
+    from baxter_dh_cli.errors import InputError
+
+    if text is None:
+        return None
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        elev, azim = (float(p) for p in parts)
+    except ValueError:
+        raise InputError(f"--view {text}: expected ELEV,AZIM in degrees, e.g. 30,-60") from None
+    if not (math.isfinite(elev) and math.isfinite(azim)):
+        raise InputError(f"--view {text}: expected finite angles in degrees")
+    return elev, azim
+
+
+def _root(urdf) -> str:
+    from baxter_dh_cli.model import chain as chain_mod
+
+    return chain_mod.Tree(urdf).root
