@@ -225,6 +225,23 @@ def figures(s, results) -> list[Path]:
             model_label=label,
         )
         written.append(path)
+    # Both arms in one figure, from base, seen from the front left (plot --chain left --chain right)
+    both = []
+    for side in SIDES:
+        chain = s[side].chain
+        q = trajectory.baxter_pose("untuck", chain.variables, side)
+        base = compare.fixed_transform(s[side].urdf, "base", chain.base_link)
+        both.append(
+            plot.Drawing(chain, s[side].derived, chain.expand(q), model_label="standard DH", base=base)
+        )
+    path = FIGURES / "pose_arms_untuck.png"
+    plot.poses(
+        both,
+        path,
+        title="baxter left + right: 2 chains from base, standard DH vs URDF, q = untuck",
+        view=(20, -130),
+    )
+    written.append(path)
     for name, side in (("paper", "left"), ("paper", "right"), ("rtb", "left")):
         path = FIGURES / f"trajectory_{side}_{name}.png"
         plot.trajectory(results[name, side, "tuck-untuck"], path)
