@@ -134,3 +134,16 @@ def test_joint_values_given_beyond_1e6_are_refused(tmp_path):
     line = one_line(r.stderr)
     assert "q2: 1e+308 is out of range" in line, line
     assert not (tmp_path / "pose.png").exists()
+
+
+def test_a_trajectory_file_with_a_joint_value_beyond_1e6_is_refused_naming_line_and_column(tmp_path):
+    from baxter_dh_cli.analysis import trajectory
+
+    conv = api.convert(THREE_LINK, samples=0)
+    names = list(conv.chain.variables)
+    path = tmp_path / "q.csv"
+    path.write_text(
+        ",".join(names) + "\n" + ",".join(["0"] * len(names)) + "\n0,1e308" + ",0" * (len(names) - 2) + "\n"
+    )
+    with pytest.raises(InputError, match=rf"q.csv:3: {names[1]}: 1e\+308 is out of range"):
+        trajectory.read_joints(path, names)
