@@ -149,6 +149,7 @@ def test_plot_view_and_several_chains_from_the_command_line(tmp_path):
         (["--view", "a,b"], "expected ELEV,AZIM"),
         (["--view", "nan,0"], "expected finite angles"),
         (["--chain", "left", "--chain", "right", "--tip", "left_gripper"], "--base/--tip name one chain"),
+        (["--chain", "left", "--chain", "right", "--dh", "left.json"], "a table file is one chain's"),
     ],
 )
 def test_bad_views_and_chains_are_one_line(tmp_path, args, message):

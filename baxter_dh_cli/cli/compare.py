@@ -333,6 +333,11 @@ def plot(
         chains = list(chain) or [None]
         if len(chains) > 1 and (base or tip):
             raise InputError("--base/--tip name one chain: draw several with --chain NAME, once per chain")
+        if len(chains) > 1 and dh_table is not None and not cmp.references.is_reference(dh_table):
+            raise InputError(
+                f"--dh {dh_table}: a table file is one chain's; with several --chain use a built-in "
+                f"table (paper, rtb), which has each arm's, or draw one chain"
+            )
         drawings, names = [], []
         for one in chains:
             s = _setup(cli, cmp, input, xargs, package_path, one, base, tip, convention, policy)
