@@ -147,14 +147,16 @@ def output_name(
     rtb-python-ets always ends in ``_ets.py`` (``export.BATCH_SUFFIXES``), apart from rtb-python's .py.
     ``name``, if given, is the stem (a config's robot ``name``, or its tip where robots share a stem).
 
-    ``<stem>[_<chain>]`` is made safe (outdir.safe_part): a tip link's name is hostile input.
+    ``<stem>[_<chain>]`` is made safe (outdir.safe_part): a tip link's name is hostile input;
+    and portable (outdir.portable): no name Windows reserves for a device (CON, nul, COM1).
     """
     ext = export.batch_suffix(fmt)
     extra = ""
     if any(other != fmt and export.batch_suffix(other) == ext for other in formats):
         extra = "_" + fmt.replace("-", "_")  # still a MATLAB identifier
     base = (name or stem(path)) + (f"_{chain_name}" if chain_name else "")
-    return outdir.safe_part(base, outdir.NAME_MAX - len(extra) - len(ext)) + extra + ext
+    # portable adds a character to a reserved stem only: CON and COM1 are far below the limit
+    return outdir.portable(outdir.safe_part(base, outdir.NAME_MAX - len(extra) - len(ext)) + extra + ext)
 
 
 def convert_file(path: str, options: Options, searched: str = "") -> list[Record]:
@@ -234,7 +236,7 @@ def _convert_chain(path, source, urdf, selection, options: Options, timings) -> 
         for fmt in options.formats:
             target, function = output_name(path, name, fmt, options.formats, options.name), None
             if fmt == "matlab":  # a function file is called by its name: a valid one, named after it
-                target = matlab_export.file_name(target)
+                target = outdir.portable(matlab_export.file_name(target))
                 function = target[: -len(".m")]
             try:
                 record.texts[fmt] = export.render(
