@@ -61,7 +61,7 @@ def parse(text: str, label: str = "<srdf>") -> SRDF:
             except ValueError:
                 numbers = []
             shown = f'<joint name="{urdfcheck.show(jname)}" value="{urdfcheck.show(raw)}">'
-            if not numbers or not all(math.isfinite(v) and abs(v) <= urdfcheck.MAX_LIMIT for v in numbers):
+            if not numbers or not all(math.isfinite(v) and abs(v) <= urdfcheck.MAX_GEOMETRY for v in numbers):
                 raise URDFError(f"{label}:{joint.sourceline}: {shown}: not a finite number")
             if len(numbers) == 1:  # a multi-DOF joint (a floating base) is no chain joint
                 values[jname] = numbers[0]
