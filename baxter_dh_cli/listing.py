@@ -18,31 +18,8 @@ from baxter_dh_cli.model import chain as chain_mod
 from baxter_dh_cli.source import load
 from baxter_dh_cli.tables import presets
 
-
-def _moving_below(tree: chain_mod.Tree) -> dict[str, bool]:
-    """link -> whether a moving joint lies anywhere below it."""
-    below: dict[str, bool] = {}
-    order = [tree.root]
-    for link in order:  # breadth first from the root; children after their parent
-        order.extend(j.child for j in tree.children[link])
-    for link in reversed(order):
-        below[link] = any(j.type in chain_mod.MOVING or below[j.child] for j in tree.children[link])
-    return below
-
-
-def arms(tree: chain_mod.Tree) -> list[chain_mod.Candidate]:
-    """root -> each branch point (two or more child sub-chains with moving joints) that has
-    moving joints above it: where an arm ends and its hand's fingers begin."""
-    below = _moving_below(tree)
-    found = []
-    for link in tree.links:
-        branches = [j for j in tree.children[link] if j.type in chain_mod.MOVING or below.get(j.child, False)]
-        if len(branches) < 2 or link == tree.root:
-            continue
-        moving = tuple(j.name for j in tree.path(tree.root, link) if j.type in chain_mod.MOVING)
-        if moving:
-            found.append(chain_mod.Candidate(tree.root, link, moving))
-    return found
+_moving_below = chain_mod.moving_below
+arms = chain_mod.arms  # where an arm ends and its hand's fingers begin (model/chain.py)
 
 
 def also(tree: chain_mod.Tree, base: str, tip: str) -> list[str]:

@@ -193,9 +193,9 @@ def test_check_says_placement_changed_in_every_format(tmp_path):
 
 
 def test_a_tool_that_turns_anyway_frees_the_last_x():
-    """UR5 to its flange (x along tool0's z): the tool turns whichever way x_6 points, so x_6
-    is chosen like the inner ones and no row needs a 180° offset (to tool0 the tool is the
-    identity and x_6 stays the tip's)."""
+    """UR5 to its flange (x along tool0's z): frame 6 is tool0, rigidly attached to the same
+    joint, so no row needs a 180° offset and the rows are tool0's (to tool0 the tool is the
+    identity)."""
     ur = str(__import__("paths").FIXTURES / "datasheets" / "ur5.urdf")
     conv = api.convert(ur, base="base", tip="flange", samples=200)
     assert conv.report.passed
@@ -204,6 +204,21 @@ def test_a_tool_that_turns_anyway_frees_the_last_x():
     assert not np.allclose(turn, np.eye(3))  # the flange's frame is not frame 6's
     to_tool0 = api.convert(ur, base="base", tip="tool0", samples=200)
     assert to_tool0.report.passed and np.allclose(to_tool0.model.tool[:3, :3], np.eye(3))
-    # the same joints, the same d and |a| as the datasheet's rows (frame choices only)
-    assert [r.d for r in conv.model.rows] == [r.d for r in to_tool0.model.rows]
-    assert [abs(r.a) for r in conv.model.rows] == [abs(r.a) for r in to_tool0.model.rows]
+    # the same rows as the datasheet's (only the tool changes with the tip)
+    assert conv.model.rows == to_tool0.model.rows
+
+
+def test_a_free_last_frame_has_no_offset():
+    """No link on the last joint is a DH frame (a tip turned about an oblique axis): frame n
+    is free, x_n along x_{n-1}, so row n has no offset and the tool carries the turn."""
+    joints = [
+        urdfgen.J(),
+        urdfgen.J(xyz=(0.3, 0, 0.1), rpy=(0.3, 0.2, 0.1)),
+        urdfgen.J(type="fixed", xyz=(0.05, 0.02, 0.1), rpy=(0.4, -0.7, 1.1)),
+    ]
+    chain = urdfgen.extract(urdfgen.serial(joints))
+    for convention in dh.CONVENTIONS:
+        model = dh.solve(chain, convention)
+        last = model.rows[-1]
+        assert last.offset == 0 and (convention == "modified" or (last.a, last.alpha) == (0, 0))
+        assert verify.check(chain, model, samples=50, seed=1, tolerance=EXACT).passed

@@ -13,8 +13,14 @@ Typed from the manufacturers' documents:
   offsets 0, then the flange d = 0.107.
 
 The UR URDFs are fixtures/datasheets/ur5.urdf and ur10.urdf (ur_description's layout and its
-default_kinematics.yaml numbers; rtb-data does not ship UR); the Panda is rtb-data's
-qut_frankie_description panda_arm.urdf.xacro, as tests/test_real_robots.py reads it.
+default_kinematics.yaml numbers; rtb-data does not ship UR) and ur5_ros1.urdf (ROS 1's layout:
+a world link, the pan joint straight on base_link, ee_link); the Panda is rtb-data's
+qut_frankie_description panda_arm.urdf.xacro, as tests/test_real_robots.py reads it, and
+fixtures/datasheets/panda_hand.urdf (franka_description's layout, with the hand and fingers).
+
+With ``--tip`` alone (the base is then the root) the rows are the datasheet's too: frame 0 is
+looked for among the links rigidly attached to the root (UR: ``base``), and ``base`` carries the
+root -> that link. And every tip rigidly attached to the last joint gives the same rows.
 """
 
 from __future__ import annotations
@@ -40,19 +46,22 @@ PANDA_D = (0.333, 0, 0.316, 0, 0.384, 0, 0)
 PANDA_A = (0, 0, 0, 0.0825, -0.0825, 0, 0.088)
 PANDA_ALPHA = tuple(math.radians(v) for v in (0, -90, 90, 90, -90, 90, 90))
 FLANGE = 0.107
+PANDA_HAND = FIXTURES / "datasheets" / "panda_hand.urdf"
+RZ_PI = np.diag([-1.0, -1.0, 1.0, 1.0])  # UR's 'base' in base_link (and world): pi about z
 
 
 def rows(conv):
     return [(r.d, r.a, r.alpha, r.offset) for r in conv.model.rows]
 
 
-def assert_table(conv, d, a, alpha):
+def assert_table(conv, d, a, alpha, base=None, tool=None):
     got = np.array(rows(conv))
     expected = np.array([(di, ai, al, 0.0) for di, ai, al in zip(d, a, alpha, strict=True)])
     np.testing.assert_allclose(got, expected, atol=TOL)
-    np.testing.assert_allclose(conv.model.base, np.eye(4), atol=TOL)
-    np.testing.assert_allclose(conv.model.tool, np.eye(4), atol=TOL)
+    np.testing.assert_allclose(conv.model.base, np.eye(4) if base is None else base, atol=TOL)
+    np.testing.assert_allclose(conv.model.tool, np.eye(4) if tool is None else tool, atol=TOL)
     assert conv.report.passed
+    assert conv.report.max_position < 1e-12 and conv.report.max_orientation < 1e-12
 
 
 @pytest.mark.parametrize("robot", sorted(UR))
@@ -89,16 +98,93 @@ def test_universal_robots_from_base_link_keeps_d1_and_turns_the_base():
     np.testing.assert_allclose(conv.model.base, np.diag([-1.0, -1.0, 1.0, 1.0]), atol=1e-15)
 
 
+def tz(d):
+    t = np.eye(4)
+    t[2, 3] = d
+    return t
+
+
 def test_panda_modified_table():
-    conv = api.convert(
-        str(PANDA), package_paths=RTB_PACKAGES, base="panda_link0", tip="panda_link7", convention="modified"
-    )
-    assert_table(conv, PANDA_D, PANDA_A, PANDA_ALPHA)
     # To the flange (panda_link8): the flange's d joins row 7, the tool stays the identity.
     conv = api.convert(
         str(PANDA), package_paths=RTB_PACKAGES, base="panda_link0", tip="panda_link8", convention="modified"
     )
     assert_table(conv, (*PANDA_D[:6], FLANGE), PANDA_A, PANDA_ALPHA)
+    # To panda_link7, the same joint: the same rows; the tool comes back from the flange.
+    conv = api.convert(
+        str(PANDA), package_paths=RTB_PACKAGES, base="panda_link0", tip="panda_link7", convention="modified"
+    )
+    assert_table(conv, (*PANDA_D[:6], FLANGE), PANDA_A, PANDA_ALPHA, tool=tz(-FLANGE))
+
+
+UR_TIP_ALONE = [
+    ("ur5.urdf", "ur5", "base_link"),
+    ("ur10.urdf", "ur10", "base_link"),
+    ("ur5_ros1.urdf", "ur5", "world"),  # ROS 1's layout: the pan joint on base_link, under world
+]
+
+
+@pytest.mark.parametrize(("name", "robot", "root"), UR_TIP_ALONE, ids=[n for n, _, _ in UR_TIP_ALONE])
+def test_universal_robots_table_with_tip_alone(name, robot, root):
+    """--tip tool0 alone (the README's example): the root is the base, frame 0 is UR's 'base'
+    frame (rigidly attached to it, pi about z), which ``base`` carries: the datasheet's rows."""
+    d, a = UR[robot]
+    conv = api.convert(str(FIXTURES / "datasheets" / name), tip="tool0", samples=200)
+    assert conv.model.base_link == root
+    assert_table(conv, d, a, UR_ALPHA, base=RZ_PI)
+    assert [r.a for r in conv.model.rows][1:3] == list(a[1:3])
+    assert [r.alpha for r in conv.model.rows] == list(UR_ALPHA)
+
+
+@pytest.mark.parametrize(
+    "path", [PANDA, PANDA_HAND], ids=["rtb-data/panda_arm.urdf.xacro", "fixtures/panda_hand.urdf"]
+)
+def test_panda_table_with_tip_alone(path):
+    conv = api.convert(str(path), package_paths=RTB_PACKAGES, tip="panda_link8", convention="modified")
+    assert conv.model.base_link == "panda_link0"
+    assert_table(conv, (*PANDA_D[:6], FLANGE), PANDA_A, PANDA_ALPHA)
+
+
+def rz(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    t = np.eye(4)
+    t[:2, :2] = [[c, -s], [s, c]]
+    return t
+
+
+def test_panda_with_its_hand_converts_the_arm_by_default():
+    """No --tip: the arm (panda_link0 -> panda_hand, where the fingers branch) is the default,
+    with the datasheet's rows (no -45° on row 7: the hand's turn is in the tool)."""
+    conv = api.convert(str(PANDA_HAND), convention="modified", samples=200)
+    assert (conv.model.base_link, conv.model.tip_link) == ("panda_link0", "panda_hand")
+    assert_table(conv, (*PANDA_D[:6], FLANGE), PANDA_A, PANDA_ALPHA, tool=rz(-math.pi / 4))
+
+
+@pytest.mark.parametrize(
+    ("name", "tips", "convention"),
+    [
+        ("ur5.urdf", ("tool0", "flange", "wrist_3_link", "ft_frame"), "standard"),
+        ("ur5_ros1.urdf", ("tool0", "ee_link", "wrist_3_link"), "standard"),
+        ("panda_hand.urdf", ("panda_link8", "panda_link7", "panda_hand", "panda_hand_tcp"), "modified"),
+        ("panda_hand.urdf", ("panda_link8", "panda_link7", "panda_hand", "panda_hand_tcp"), "standard"),
+    ],
+)
+def test_tips_on_the_same_last_joint_give_the_same_rows(name, tips, convention):
+    """Only the tool changes with the tip (usage.md): the rows of the first tip (the datasheet
+    frame) for every tip, each tool the fixed transform from that frame to the tip, exact."""
+    from baxter_dh_cli.model import kinematics
+
+    path = str(FIXTURES / "datasheets" / name)
+    first = api.convert(path, tip=tips[0], convention=convention, samples=100)
+    for tip in tips[1:]:
+        conv = api.convert(path, tip=tip, convention=convention, samples=100)
+        assert conv.model.rows == first.model.rows, tip
+        np.testing.assert_array_equal(conv.model.base, first.model.base)
+        # the tool is frame n -> tip: first's tip pose, then the URDF's first tip -> this tip
+        q = np.zeros(len(conv.chain.variables))
+        between = np.linalg.inv(kinematics.chain_fk(first.chain, q)) @ kinematics.chain_fk(conv.chain, q)
+        np.testing.assert_allclose(conv.model.tool, first.model.tool @ between, atol=1e-12)
+        assert conv.report.max_position < 1e-12 and conv.report.max_orientation < 1e-12, tip
 
 
 def test_base_beside_the_chain_carries_its_fixed_transform():

@@ -63,6 +63,12 @@ class Chain:
     links: tuple[str, ...]  # every link on the path, base first
     fixed_joints: tuple[str, ...]
     warnings: tuple[str, ...] = ()
+    # The links rigidly attached to the base link (itself first) and to the last moving joint's
+    # child (itself first): (link, fixed joints away, 4x4 from the base link / that child). The
+    # solver looks for frame 0 among the first and for frame n among the second, so the table
+    # does not depend on which of them is the tip (only the tool does).
+    base_frames: tuple[tuple[str, int, np.ndarray], ...] = ()
+    tip_frames: tuple[tuple[str, int, np.ndarray], ...] = ()
 
     @property
     def variables(self) -> tuple[str, ...]:
@@ -268,9 +274,19 @@ def extract(urdf, base: str | None = None, tip: str | None = None, ideal=None) -
     ``ideal``: an ``idealise.Rounding`` that makes rounded angles exact (and records them).
     """
     origin_of = urdf_origin if ideal is None else ideal.origin
+    aside = urdf_origin if ideal is None else type(ideal)().origin
     tree = Tree(urdf)
     if tip is None:
-        tip = default_tip(tree, base)
+        tip = default_tip(tree, base, urdf)
+    elif tip not in tree.children:
+        there = tips(tree)
+        shown = ", ".join(there[:12]) + (f" and {len(there) - 12} more" if len(there) > 12 else "")
+        close = difflib.get_close_matches(tip, tree.links, n=3)
+        hint = f"did you mean {', '.join(repr(c) for c in close)}? " if close else ""
+        raise ChainError(
+            f"robot '{tree.name}' has no link '{tip}'; {hint}tips: {shown or 'none'} "
+            f"(baxter-dh chains lists the chains)"
+        )
     base = tree.root if base is None else base
     up, joints = tree.route(base, tip)
     in_chain = {j.name for j in joints if j.type in MOVING}
@@ -291,7 +307,8 @@ def extract(urdf, base: str | None = None, tip: str | None = None, ideal=None) -
         if j.type not in MOVING:
             raise ChainError(
                 f"joint '{j.name}' is {j.type}: a DH row describes one revolute or prismatic "
-                f"degree of freedom; choose a chain without it (--base/--tip)"
+                f"degree of freedom; start the chain below it with --base {j.child} (or choose "
+                f"another with --base/--tip)"
             )
         axis = np.asarray(j.axis, dtype=float)  # yourdfpy gives 1 0 0 where <axis> is missing
         axis = axis / np.linalg.norm(axis)
@@ -316,12 +333,44 @@ def extract(urdf, base: str | None = None, tip: str | None = None, ideal=None) -
         raise ChainError(f"the chain '{base}' -> '{tip}' has no moving joints: there is nothing to convert")
     links = (base,) + tuple(j.parent for j in up) + tuple(j.child for j in joints)
     warnings = tuple(f"{msg} (off the chain: ignored)" for j, msg in defects.items() if j not in in_chain)
-    the_chain = Chain(tree.name, base, tip, tuple(moving), tf.frozen(pending), links, tuple(fixed), warnings)
+    the_chain = Chain(
+        tree.name,
+        base,
+        tip,
+        tuple(moving),
+        tf.frozen(pending),
+        links,
+        tuple(fixed),
+        warnings,
+        # off the chain, rounded angles are made exact too but not recorded: not on the chain
+        rigid_frames(tree, base, aside, up=True),
+        rigid_frames(tree, moving[-1].child, aside, up=False),
+    )
     # A loop of mimic joints within the chain: the one check is expand's (ChainError). A parsed
     # description never has one (urdfcheck refuses it); a yourdfpy URDF from elsewhere might.
     the_chain.expand(np.zeros(len(the_chain.variables)))
     _check_mimic_rows(tree, moving, base, tip, defects)
     return the_chain
+
+
+def rigid_frames(tree: Tree, link: str, origin_of=urdf_origin, up: bool = True):
+    """(name, fixed joints away, 4x4 from ``link``) of every link joined to ``link`` by fixed
+    joints only, ``link`` first, then by distance and name; ``up``: through its parents too."""
+    found = {link: (0, np.eye(4))}
+    todo = [link]
+    while todo:
+        here = todo.pop(0)
+        depth, pose = found[here]
+        steps = [(j.child, pose @ origin_of(j)) for j in tree.children[here] if j.type == "fixed"]
+        joint = tree.joint_of.get(here)
+        if up and joint is not None and joint.type == "fixed":
+            steps.append((joint.parent, pose @ tf.inverse(origin_of(joint))))
+        for name, there in steps:
+            if name not in found:
+                found[name] = (depth + 1, there)
+                todo.append(name)
+    ordered = sorted(found.items(), key=lambda item: (item[1][0], item[0] != link, item[0]))
+    return tuple((name, depth, tf.frozen(pose)) for name, (depth, pose) in ordered)
 
 
 def _check_mimic_rows(tree: Tree, moving: list[Joint], base: str, tip: str, defects: dict) -> None:
@@ -361,22 +410,101 @@ def _check_mimic_rows(tree: Tree, moving: list[Joint], base: str, tip: str, defe
                 )
 
 
-def default_tip(tree: Tree, base: str | None) -> str:
-    """The tip when none is given: the one maximal moving chain (below ``base``)."""
-    found = tree.candidates()
+def moving_below(tree: Tree) -> dict[str, bool]:
+    """link -> whether a moving joint lies anywhere below it."""
+    below: dict[str, bool] = {}
+    order = [tree.root]
+    for link in order:  # breadth first from the root; children after their parent
+        order.extend(j.child for j in tree.children[link])
+    for link in reversed(order):
+        below[link] = any(j.type in MOVING or below[j.child] for j in tree.children[link])
+    return below
+
+
+def arms(tree: Tree) -> list[Candidate]:
+    """root -> each branch point (two or more child sub-chains with moving joints) that has
+    moving joints above it: where an arm ends and its hand's fingers begin."""
+    below = moving_below(tree)
+    found = []
+    for link in tree.links:
+        branches = [j for j in tree.children[link] if j.type in MOVING or below.get(j.child, False)]
+        if len(branches) < 2 or link == tree.root:
+            continue
+        moving = tuple(j.name for j in tree.path(tree.root, link) if j.type in MOVING)
+        if moving:
+            found.append(Candidate(tree.root, link, moving))
+    return found
+
+
+def default_tip(tree: Tree, base: str | None, urdf=None) -> str:
+    """The tip when none is given: the one arm, or the one maximal moving chain (below ``base``).
+
+    An arm (where the tree branches into fingers) stands for the chains through its fingers.
+    Where there are several, those that would be refused (a finger that mimics the other
+    finger, a floating joint) drop out (``urdf`` given); if one is left, it is the default.
+    Otherwise the error lists them, arms first.
+    """
+    found, hands = tree.candidates(), arms(tree)
     if base is not None:
         tree.require(base)
-        found = [c for c in found if base in _links_above(tree, c.tip_link)]
-    if len(found) == 1:
-        return found[0].tip_link
+        found = [c for c in found if _joins(tree, base, c.tip_link)]
+        hands = [c for c in hands if _joins(tree, base, c.tip_link)]
     if not found:
-        raise ChainError(f"robot '{tree.name}' has no chain with moving joints")
-    listing = "; ".join(f"{c.base_link} -> {c.tip_link} ({len(c.moving)} joints)" for c in found[:8])
-    more = f"; and {len(found) - 8} more" if len(found) > 8 else ""
+        raise ChainError(f"robot '{tree.name}' has no chain with moving joints: there is nothing to convert")
+    ends = {c.tip_link for c in hands}
+    primary = hands + [c for c in found if not (_links_above(tree, c.tip_link) & ends)]
+    if len(primary) == 1:
+        return primary[0].tip_link
+    listed = hands + found
+    if urdf is not None:
+        ok = [c for c in listed if _accepted(urdf, base, c.tip_link)]
+        usable = [c for c in primary if c in ok]
+        if len(usable) == 1:
+            return usable[0].tip_link
+        listed = ok or listed
+    shown = [
+        f"{c.base_link if base is None else base} -> {c.tip_link} ({'arm, ' if c in hands else ''}"
+        f"{len(c.moving)} joints)"
+        for c in listed[:8]
+    ]
+    more = f"; and {len(listed) - 8} more" if len(listed) > 8 else ""
     raise ChainError(
-        f"robot '{tree.name}' has {len(found)} candidate chains, choose one with --tip "
-        f"(and --base) or --chain: {listing}{more}"
+        f"robot '{tree.name}' has {len(listed)} candidate chains, choose one with --tip "
+        f"(and --base) or --chain: {'; '.join(shown)}{more} (baxter-dh chains lists them)"
     )
+
+
+def _accepted(urdf, base: str | None, tip: str) -> bool:
+    """Whether the chain base -> tip would be converted (not refused for what is on it)."""
+    try:
+        extract(urdf, base, tip)
+    except (ChainError, URDFError):
+        return False
+    return True
+
+
+def _joins(tree: Tree, base: str, tip: str) -> bool:
+    """Whether ``base`` is above ``tip`` or joined by fixed joints to a link above it."""
+    above = _links_above(tree, tip)
+    link = base
+    while link not in above:
+        joint = tree.joint_of.get(link)
+        if joint is None or joint.type != "fixed":
+            return False
+        link = joint.parent
+    return True
+
+
+def tips(tree: Tree) -> list[str]:
+    """The links a chain may end at, as ``chains`` shows them: arms' and leaf chains' ends and the
+    links rigidly attached to their last moving links."""
+    found: list[str] = []
+    for c in arms(tree) + tree.candidates():
+        last = tree.joints[c.moving[-1]].child
+        for name in [c.tip_link, *(name for name, _, _ in rigid_frames(tree, last, up=False))]:
+            if name not in found:
+                found.append(name)
+    return found
 
 
 def _links_above(tree: Tree, link: str) -> set[str]:

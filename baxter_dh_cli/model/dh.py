@@ -141,18 +141,23 @@ def solve(chain: Chain, convention: str = "standard", placement: str = "conventi
     if convention == "standard":
         inner = [_frame(b, axes[k + 1], x) for k, (_, b, x) in enumerate(normals)]
         last_origin = normals[-1][1] if normals else points[0]
-        last = _last_standard(points[-1], axes[-1], last_origin, x_prev, tip, reach)
+
+        def last_for(target):
+            return _last_standard(points[-1], axes[-1], last_origin, x_prev, target, reach)
+
         extract = _extract_standard
     else:
         inner = [_frame(a, axes[k], x) for k, (a, _, x) in enumerate(normals)]
-        last = _last_modified(points[-1], axes[-1], x_prev, tip)
+
+        def last_for(target):
+            return _last_modified(points[-1], axes[-1], x_prev, target)
+
         extract = _extract_modified
-    dh_frames = [frame0, *inner, last]
     if placement == "conventional":
-        # Frame n keeps the tip's x where that makes the tool's rotation the identity; where the
-        # tool turns anyway (a flange whose x is not the tip's), its x is as free as the others.
-        turns = not np.allclose((tf.inverse(last) @ tip)[:3, :3], np.eye(3), atol=1e-9)
-        dh_frames = _conventional(dh_frames, points[0], axes[0], extract, last_free=turns)
+        lines = [(points[0], axes[0]), (points[-1], axes[-1])]
+        dh_frames = _conventional_frames(chain, frames, [frame0, *inner], last_for, lines, extract)
+    else:
+        dh_frames = [frame0, *inner, last_for(tip)]
 
     rows = []
     for i, joint in enumerate(chain.joints):
@@ -182,52 +187,99 @@ def solve(chain: Chain, convention: str = "standard", placement: str = "conventi
 _FLIP = tf.rotz(math.pi)  # x, y -> -x, -y: the other direction of a frame's x on the same z
 
 
-def _conventional(frames: list[np.ndarray], p1, u1, extract, last_free: bool = False) -> list[np.ndarray]:
-    """The frames of a manufacturer's table from the joint placement's frames.
+def _conventional_frames(chain: Chain, frames, head, last_for, lines, extract) -> list[np.ndarray]:
+    """Frames 0 .. n of a manufacturer's table (docs/solver.md, "The last frame").
 
-    Frame 0 moves onto the base link wherever axis 1 is the base's z axis (d1 is then the
-    height, base the identity); each inner frame's x takes the direction along its common
-    normal (or z × z) that makes the joint offsets smallest, a and alpha taking the sign.
-    Flipping x_k adds pi to the offsets of rows k and k+1 only, so the smallest sum of
-    |offset| is found exactly by a two-state walk along the chain (no search). Where frame 0
-    on the base costs more offset than frame 0 at joint 1's x, joint 1's x is kept (base Rz).
-    ``last_free``: frame n may be flipped too (the tool turns whichever way x_n points).
+    Frame n is one of the links rigidly attached to the last joint's child where DH can put it
+    there (the tool to it is the identity) at no more offset than a free frame n; of those the
+    deepest (the flange over the wrist, tool0 over the flange; then by name). Otherwise frame n
+    is free: x_n along x_{n-1} (no offset on row n), on the last axis level with the deepest of
+    those links, and the tool carries the rest. The choice looks only at those links, never at
+    which of them is the tip, so every tip on the last joint gives the same rows.
     """
-    candidates = [frames]
-    base0 = _base_frame0(p1, u1)
-    if base0 is not None:
-        turned = frames[0].copy()
-        turned[:3, 3] = base0[:3, 3]
-        candidates = [[base0, *frames[1:]], [turned, *frames[1:]], frames]
-    results = [_least_offsets(option, extract, last_free) for option in candidates]
+    child = frames[-2]  # the last joint's frame at q = 0: its child link's frame
+    attached = chain.tip_frames or ((chain.tip_link, 0, np.asarray(chain.tail)),)
+    poses = [(name, depth, child @ pose) for name, depth, pose in attached]
+    bases = chain.base_frames or ((chain.base_link, 0, np.eye(4)),)
+    deepest = min(poses, key=lambda p: (-p[1], p[0]))[2]
+    (p1, u1), axis_n = lines[0], lines[-1]
+    free, least = _conventional(head, None, deepest[:3, 3], p1, u1, bases, extract, axis_n)
+    found = []
+    for name, depth, pose in poses:
+        last = last_for(pose)
+        rel = tf.inverse(last) @ pose
+        if not np.allclose(rel, np.eye(4), atol=1e-9):
+            last = last @ _FLIP
+            if not np.allclose(tf.inverse(last) @ pose, np.eye(4), atol=1e-9):
+                continue  # no DH frame n sits on this link
+        placed, cost = _conventional(head, last, None, p1, u1, bases, extract)
+        if cost <= least + 1e-12:
+            found.append((-depth, name, placed))
+    return min(found, key=lambda f: f[:2])[2] if found else free
+
+
+def _conventional(
+    head: list[np.ndarray], last, level, p1, u1, bases, extract, axis_n=None
+) -> tuple[list[np.ndarray], float]:
+    """Frames 0 .. n with the least offsets, and that sum, for frames 0 .. n-1 as the joint
+    placement puts them (``head``) and frame n ``last`` (None: free, level with ``level``).
+
+    Frame 0 moves onto the base link, or another link rigidly attached to it, wherever axis 1
+    is that link's z axis (d1 is then the height, base the link's pose); each inner frame's x
+    takes the direction along its common normal (or z × z) that makes the joint offsets
+    smallest, a and alpha taking the sign. Flipping x_k adds pi to the offsets of rows k and
+    k+1 only, so the smallest sum of |offset| is found exactly by a two-state walk along the
+    chain (no search). Where frame 0 on a link costs more offset than frame 0 at joint 1's x,
+    joint 1's x is kept on the base's origin (base Rz).
+    """
+    candidates = []
+    for name, _, pose in bases:
+        on = _base_frame0(p1, u1, pose)
+        if on is None:
+            continue
+        candidates.append([on, *head[1:]])
+        if name == bases[0][0]:  # the base link itself: also with joint 1's x (base = Rz)
+            turned = head[0].copy()
+            turned[:3, 3] = on[:3, 3]
+            candidates.append([turned, *head[1:]])
+    candidates.append(head)
+    results = [_least_offsets(option, last, level, extract, axis_n) for option in candidates]
     least = min(cost for _, cost in results)
-    return next(flipped for flipped, cost in results if cost <= least + 1e-12)  # the first of equals
+    return next((flipped, cost) for flipped, cost in results if cost <= least + 1e-12)  # the first of equals
 
 
-def _base_frame0(p1, u1) -> np.ndarray | None:
-    """The base link's frame, made exact on axis 1, where axis 1 is (very nearly) its z axis."""
-    z = np.array([0.0, 0.0, 1.0])
+def _base_frame0(p1, u1, pose) -> np.ndarray | None:
+    """A link's frame (``pose`` in the base link), made exact on axis 1, where axis 1 is (very
+    nearly) its z axis."""
+    z, o = pose[:3, 2], pose[:3, 3]
     if np.dot(u1, z) <= 0 or np.linalg.norm(np.cross(u1, z)) > BASE_AXIS_TOL:
         return None
-    foot = p1 - np.dot(p1, u1) * u1  # the base origin's foot on axis 1
-    if np.linalg.norm(foot) > BASE_AXIS_TOL * max(1.0, float(np.linalg.norm(p1))):
+    off = (o - p1) - np.dot(o - p1, u1) * u1  # from axis 1 to the link's origin
+    if np.linalg.norm(off) > BASE_AXIS_TOL * max(1.0, float(np.linalg.norm(p1)), float(np.linalg.norm(o))):
         return None
-    return _frame(foot, u1, np.array([1.0, 0.0, 0.0]))
+    return _frame(o - off, u1, pose[:3, 0])
 
 
 def _least_offsets(
-    frames: list[np.ndarray], extract, last_free: bool = False
+    frames: list[np.ndarray], last, level, extract, axis_n=None
 ) -> tuple[list[np.ndarray], float]:
-    """Inner frames (and frame n where ``last_free``) flipped (x -> -x) to minimise the sum of
-    |theta| over the rows; ties keep x."""
-    n = len(frames) - 1
-    theta = [extract(tf.inverse(frames[i]) @ frames[i + 1])[0] for i in range(n)]
+    """Frames 0 .. n-1 (inner ones flipped, x -> -x) and frame n that minimise the sum of |theta|
+    over the rows; ties keep x.
+
+    ``last``: frame n, kept; None: frame n is free, with x along the final x_{n-1} (row n has no
+    offset), on the last axis ``axis_n`` (point, direction) level with the point ``level``.
+    """
+    n = len(frames)
+    ends = [*frames, last] if last is not None else frames
+    theta = [extract(tf.inverse(ends[i]) @ ends[i + 1])[0] for i in range(len(ends) - 1)]
 
     def cost(i: int, changed: bool) -> float:
+        if i >= len(theta):
+            return 0.0  # row n with a free frame n: no offset
         t = theta[i] + (math.pi if changed else 0.0)
         return abs(math.remainder(t, 2 * math.pi))
 
-    # state = whether frame k is flipped; frame 0 keeps its x, frame n too unless last_free.
+    # state = whether frame k is flipped; frame 0 keeps its x, and so does a kept frame n.
     best = {False: (0.0, [False])}
     for k in range(1, n):
         step = {}
@@ -238,16 +290,15 @@ def _least_offsets(
             ]
             step[flip] = min(options, key=lambda o: o[0])
         best = step
-    ends = (False, True) if last_free else (False,)
     total, path = min(
-        (
-            (c + cost(n - 1, prev != last) + (1e-13 if last else 0.0), p + [last])
-            for prev, (c, p) in best.items()
-            for last in ends
-        ),
+        ((c + cost(n - 1, prev), p) for prev, (c, p) in best.items()),
         key=lambda o: o[0],
     )
-    return [f @ _FLIP if flip else f for f, flip in zip(frames, path, strict=True)], total
+    placed = [f @ _FLIP if flip else f for f, flip in zip(frames, path, strict=True)]
+    if last is not None:
+        return [*placed, last], total
+    o, z = axis_n
+    return [*placed, _frame(o + np.dot(level - o, z) * z, z, placed[-1][:3, 0])], total
 
 
 # --- geometry -------------------------------------------------------------------------
