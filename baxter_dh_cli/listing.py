@@ -81,6 +81,10 @@ def print_table(found: dict) -> None:
         ("arms", "arms (root -> where the tree branches into fingers)", ()),
         ("named", "named chains (--chain NAME)", ("name",)),
     )
+    if not found["candidates"]:  # no moving joint anywhere: an empty table would say nothing
+        console.print(Text(sections[0][1]), soft_wrap=True)
+        console.print(Text(f"none: robot '{found['robot']}' has no moving joints, so no chain to convert"))
+        return
     for key, title, first in sections:
         if key != "candidates" and not found.get(key):
             continue

@@ -261,6 +261,15 @@ def _matlab_function(output: str) -> str:
     return stem
 
 
+def _is_folder(path: str) -> bool:
+    import os
+
+    try:
+        return os.path.isdir(path)
+    except (OSError, ValueError):  # a name with a NUL: the reader says what is wrong
+        return False
+
+
 def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet, verbose) -> None:
     """One input, one chain, one output: ``options`` are api.convert's keywords."""
     from baxter_dh_cli import api, export
@@ -276,6 +285,12 @@ def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet
         if to_file:
             out.check_target(output)
         path, stdin_text = _read_input(inputs)
+        if path not in (None, "-") and _is_folder(path):
+            raise _fail(
+                f"{path}: is a directory, not a URDF or xacro file; to convert every description in "
+                f"it, add --out-dir FOLDER",
+                1,
+            )
         conv = api.convert(path, stdin_text=stdin_text, **options)
         err = Stderr()
         for line in conv.warnings:

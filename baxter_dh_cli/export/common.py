@@ -61,12 +61,28 @@ def degrees(angle: float) -> str:
     return f"{text}°"
 
 
-def variable(row, index: int) -> tuple[str, str]:
-    """(theta, d) as shown in a DH table: 'q2 + 90°' for the joint's variable."""
-    q = f"q{index}"
-    shown = degrees(abs(row.offset)) if row.type == "revolute" else length(abs(row.offset))
+def masters(model) -> dict[str, int]:
+    """joint -> its row number (1-based): the q a mimic row follows is its master's."""
+    return {row.joint: i for i, row in enumerate(model.rows, start=1)}
+
+
+def driven(row, index: int, rows: dict[str, int] | None = None) -> tuple[str, float]:
+    """(the variable's text, the constant added to it) of a row: ('q2', offset), or for a
+    mimic row its master's q with the coupling ('q7', 0.869 + offset; '-0.5*q7', ...)."""
+    if row.mimic is None or rows is None or row.mimic.joint not in rows:
+        return f"q{index}", row.offset
+    q, m = f"q{rows[row.mimic.joint]}", row.mimic.multiplier
+    text = q if m == 1 else f"-{q}" if m == -1 else f"{m:g}*{q}"
+    return text, row.mimic.offset + row.offset
+
+
+def variable(row, index: int, rows: dict[str, int] | None = None) -> tuple[str, str]:
+    """(theta, d) as shown in a DH table: 'q2 + 90°' for the joint's variable; a mimic row
+    shows its master's: 'q7 + 49.8°' (``rows``: ``masters(model)``)."""
+    q, constant = driven(row, index, rows)
+    shown = degrees(abs(constant)) if row.type == "revolute" else length(abs(constant))
     if shown not in ("0°", "0"):
-        sign = "-" if row.offset < 0 else "+"
+        sign = "-" if constant < 0 else "+"
         q = f"{q} {sign} {shown}"
     if row.type == "revolute":
         return q, length(row.d)

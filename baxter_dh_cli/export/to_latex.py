@@ -49,9 +49,11 @@ def length(value: float) -> str:
     return common.length(value)
 
 
-def _with_variable(i: int, offset: str) -> str:
-    """'q_2', 'q_2 + \\pi/2', 'q_3 - 0.1', 'q_{12}'."""
+def _with_variable(i: int, offset: str, scale: float = 1.0) -> str:
+    """'q_2', 'q_2 + \\pi/2', 'q_3 - 0.1', 'q_{12}', '-0.5\\,q_7' (``scale``: a mimic's multiplier)."""
     q = f"q_{i}" if i < 10 else f"q_{{{i}}}"
+    if scale != 1:
+        q = f"-{q}" if scale == -1 else f"{scale:g}\\,{q}"
     if offset == "0":
         return q
     if offset.startswith("-"):
@@ -59,13 +61,17 @@ def _with_variable(i: int, offset: str) -> str:
     return f"{q} + {offset}"
 
 
-def cells(row, i: int) -> tuple[str, ...]:
-    """One table row's cells (math mode where needed)."""
+def cells(row, i: int, rows: dict[str, int] | None = None) -> tuple[str, ...]:
+    """One table row's cells (math mode where needed); a mimic row shows its master's q
+    (``rows``: common.masters)."""
+    q, scale, constant = i, 1.0, row.offset
+    if row.mimic is not None and rows is not None and row.mimic.joint in rows:
+        q, scale, constant = rows[row.mimic.joint], row.mimic.multiplier, row.mimic.offset + row.offset
     if row.type == "revolute":
-        theta = angle(row.theta + row.offset)
-        theta, d = _with_variable(i, theta), length(row.d)
+        theta = angle(row.theta + constant)
+        theta, d = _with_variable(q, theta, scale), length(row.d)
     else:
-        theta, d = angle(row.theta), _with_variable(i, length(row.d + row.offset))
+        theta, d = angle(row.theta), _with_variable(q, length(row.d + constant), scale)
     joint = escape(row.joint)
     if row.mimic is not None:
         joint += f" (mimic {escape(row.mimic.joint)})"
@@ -97,6 +103,7 @@ def render(conv, command: str | None = None) -> str:
         " & ".join(HEADER) + r" \\",
         r"\midrule",
     ]
-    lines += [" & ".join(cells(row, i)) + r" \\" for i, row in enumerate(model.rows, start=1)]
+    numbers = common.masters(model)
+    lines += [" & ".join(cells(row, i, numbers)) + r" \\" for i, row in enumerate(model.rows, start=1)]
     lines += [r"\bottomrule", r"\end{tabular}"]
     return "\n".join(lines) + "\n"

@@ -9,9 +9,9 @@ from baxter_dh_cli.export.escape import markdown_text, one_line
 def table_rows(model, text=one_line) -> list[tuple[str, ...]]:
     """(i, joint, θ, d, a, α, qlim) strings for each row; ``text`` writes the names (for the
     destination: markdown_text here, one_line on a terminal or in a text file)."""
-    rows = []
+    rows, numbers = [], common.masters(model)
     for i, row in enumerate(model.rows, start=1):
-        theta, d = common.variable(row, i)
+        theta, d = common.variable(row, i, numbers)
         joint = text(row.joint) + (f" (mimic {text(row.mimic.joint)})" if row.mimic else "")
         rows.append(
             (str(i), joint, theta, d, common.length(row.a), common.degrees(row.alpha), common.qlim(row))
