@@ -146,11 +146,19 @@ class Stderr:
         self.styled = styled()
         self._console = None
 
+    @property
+    def width(self) -> int | None:
+        """The terminal's width where lines are fitted to it (styled, on a terminal), else None."""
+        if not self.styled or not STREAM.isatty():
+            return None
+        return self._rich().width
+
     def line(self, text: str, style: str | None = None) -> None:
+        """One message; on a terminal wrapped at words to its width, elsewhere one whole line."""
         if self.styled:
             from rich.text import Text
 
-            self._rich().print(Text(printable(text), style=style or ""), soft_wrap=True)
+            self._rich().print(Text(printable(text), style=style or ""))
         else:
             STREAM.write(printable(text) + "\n")
 

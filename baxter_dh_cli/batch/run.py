@@ -61,6 +61,8 @@ class Record:
     # differs only in its frame placement (not in the report)
     other_placement: dict[str, tuple[str, str]] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)  # unknown xacro args, defects off the chain
+    notices: list[str] = field(default_factory=list)  # rounded angles made exact (api.Conversion.notices)
+    idealisation: dict | None = None  # as the JSON output's (export.to_json.idealisation)
 
     def as_report(self) -> dict:
         return {
@@ -75,6 +77,8 @@ class Record:
             "verification": self.verification,
             "skipped_outputs": dict(self.skipped_outputs),
             "provenance_changed": {k: list(v) for k, v in self.provenance_changed.items()},
+            "idealisation": self.idealisation,
+            "notices": list(self.notices),
             **({"dynamics_verification": self.dynamics_verification} if self.dynamics_verification else {}),
         }
 
@@ -209,7 +213,7 @@ def _selections(urdf, options: Options):
 def _convert_chain(path, source, urdf, selection, options: Options, timings) -> Record:
     """One chain of a parsed file, as a single ``convert`` does it, into a record."""
     from baxter_dh_cli.export import to_matlab as matlab_export
-    from baxter_dh_cli.export.to_json import dynamics_verification, verification
+    from baxter_dh_cli.export.to_json import dynamics_verification, idealisation, verification
 
     name, preset, base, tip = selection
     record = Record(path, chain=name, timings=timings)
@@ -217,6 +221,8 @@ def _convert_chain(path, source, urdf, selection, options: Options, timings) -> 
         conv = api.convert_chain(source, urdf, base, tip, options.request, chain_name=preset, timings=timings)
         record.base_link, record.tip_link = conv.chain.base_link, conv.chain.tip_link
         record.warnings = list(conv.warnings)
+        record.notices = list(conv.notices)
+        record.idealisation = idealisation(conv.idealisation)
         record.verification = verification(conv.report)
         verify.require(conv.report, path)
         if conv.dynamics.report is not None:

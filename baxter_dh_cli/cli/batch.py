@@ -41,7 +41,9 @@ def run_batch(inputs, out_dir, options, report_path, jobs, check, quiet, err) ->
         _settle(record, folder, written, check, options.request.tolerance, err)
     for line in dict.fromkeys(w for r in records for w in r.warnings):  # even with -q, as convert says them
         _line(err, f"warning: {line}")
-    if not quiet:
+    if not quiet:  # rounded angles made exact: once per file, as a single convert says it
+        for line in dict.fromkeys(f"{r.file}: {n}" for r in records for n in r.notices):
+            err.print(line, markup=False, highlight=False)  # a terminal wraps it at words
         _summary(records, err, check)
     if report_path:
         doc = {
@@ -166,21 +168,52 @@ def _chain(record) -> str:
 _STYLE = {"ok": "green", "unchanged": "green", "skipped": "dim", "differs": "yellow"}
 
 
+def short_names(files: list[str], width: int | None = None) -> dict[str, str]:
+    """file -> its shortest path suffix that no other file ends with (``ur5/robot.urdf``), cut in
+    the middle to ``width`` characters where it is longer (the ends tell files apart)."""
+    parts = {f: Path(f).parts or (f,) for f in files}
+    names = {}
+    for f, mine in parts.items():
+        others = [p for g, p in parts.items() if g != f]
+        k = 1
+        while k < len(mine) and any(p[-k:] == mine[-k:] for p in others):
+            k += 1
+        names[f] = str(Path(*mine[-k:]))
+    if width is not None:
+        names = {f: middle(n, width) for f, n in names.items()}
+    return names
+
+
+def middle(text: str, width: int) -> str:
+    """``text`` cut to ``width`` characters with an ellipsis in the middle, more of the end kept
+    (a file's name and suffix tell it apart)."""
+    if len(text) <= width:
+        return text
+    head = (width - 1) // 3
+    return text[:head] + "…" + text[len(text) - (width - 1 - head) :]
+
+
 def _summary(records, err, check: bool) -> None:
     from rich.table import Table
     from rich.text import Text  # file and link names: never read as rich markup
 
     from baxter_dh_cli.messages import printable
 
-    table = Table(title="baxter-dh batch" + (" --check" if check else ""), title_justify="left")
-    for col in ("file", "chain", "status", "max mm", "s", "outputs / error"):
-        table.add_column(col)
+    # the title on its own line: a table title is padded to the table's width
+    _line(err, "baxter-dh batch" + (" --check" if check else ""))
+    width = max(16, err.width // 4) if err.is_terminal else None
+    names = short_names([r.file for r in records], width)
+    table = Table()
+    longest = max((len(n) for n in names.values()), default=4)
+    table.add_column("file", no_wrap=True, min_width=min(longest, width or longest))
+    for col in ("chain", "status", "max mm", "s", "outputs / error"):
+        table.add_column(col, overflow="fold")
     for r in records:
         style = _STYLE.get(r.status, "red")
         max_mm = f"{r.verification['max_position_mm']:.2g}" if r.verification else ""
         detail = " ".join(r.outputs.values()) if r.error is None else "(below)"
         table.add_row(
-            Text(printable(r.file)),
+            Text(printable(names[r.file])),
             Text(printable(r.chain or (r.tip_link or ""))),
             f"[{style}]{r.status}[/{style}]",
             max_mm,

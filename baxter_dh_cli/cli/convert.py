@@ -304,9 +304,9 @@ def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet
         if not quiet and not table_on_stdout:
             from baxter_dh_cli.export import to_table as table
 
-            err.lines(table.lines(conv, verbose))
-        if not quiet:  # rounded angles made exact: said, and recorded in the JSON (idealisation)
-            for line in conv.notices:
+            err.lines(table.lines(conv, verbose, err.width))
+        if not quiet and table_on_stdout:  # rounded angles made exact: said (the summary says it
+            for line in conv.notices:  # too, and the JSON records it as idealisation)
                 err.line(line)
         failed = conv.report is not None and not conv.report.passed
         dyn_report = conv.dynamics.report if conv.dynamics is not None else None
@@ -322,7 +322,7 @@ def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet
             from baxter_dh_cli.messages import console as make_console
 
             console = make_console(sys.stdout)
-            for item in table.renderables(conv):
+            for item in table.renderables(conv, console.width):
                 console.print(item)
         else:
             text = export.render(conv, the_format, self_check=self_check, name=function)

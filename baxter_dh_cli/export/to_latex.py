@@ -94,6 +94,9 @@ def cells(row, i: int, rows: dict[str, int] | None = None) -> tuple[str, ...]:
 def render(conv, command: str | None = None) -> str:
     model = conv.model
     lines = [f"% {key}: {latex_comment(value)}" for key, value in common.provenance(conv, command)]
+    lines += [
+        f"% note: {latex_comment(n)}" for n in getattr(conv, "notices", ())
+    ]  # rounded angles made exact
     link = common.FORMULA[model.convention]
     lines += [
         f"% {model.convention} DH, link i = {link}; FK = base * A_1(q_1) ... A_n(q_n) * tool",

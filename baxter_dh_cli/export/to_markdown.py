@@ -56,4 +56,6 @@ def render(conv, command: str | None = None) -> str:
             f"(mean {rep.mean_position_mm:.3g} mm, {rep.mean_orientation_mrad:.3g} mrad)."
         )
         lines.append("")
+    for notice in getattr(conv, "notices", ()):  # rounded angles made exact: said where it is read
+        lines += [f"Note: {markdown_text(notice)}.", ""]
     return "\n".join(lines)
