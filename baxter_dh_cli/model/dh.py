@@ -203,7 +203,9 @@ def _conventional_frames(chain: Chain, frames, head, last_for, lines, extract) -
     bases = chain.base_frames or ((chain.base_link, 0, np.eye(4)),)
     deepest = min(poses, key=lambda p: (-p[1], p[0]))[2]
     (p1, u1), axis_n = lines[0], lines[-1]
-    free, least = _conventional(head, None, deepest[:3, 3], p1, u1, bases, extract, axis_n)
+    options = _frame0_options(head, p1, u1, bases)
+    inner = [[_theta(extract, o[i], o[i + 1]) for i in range(len(o) - 1)] for o in options]
+    free, least = _conventional(options, None, deepest[:3, 3], extract, axis_n, inner)
     found = []
     for name, depth, pose in poses:
         last = last_for(pose)
@@ -212,38 +214,49 @@ def _conventional_frames(chain: Chain, frames, head, last_for, lines, extract) -
             last = last @ _FLIP
             if not np.allclose(tf.inverse(last) @ pose, np.eye(4), atol=1e-9):
                 continue  # no DH frame n sits on this link
-        placed, cost = _conventional(head, last, None, p1, u1, bases, extract)
+        placed, cost = _conventional(options, last, None, extract, inner=inner)
         if cost <= least + 1e-12:
             found.append((-depth, name, placed))
     return min(found, key=lambda f: f[:2])[2] if found else free
 
 
-def _conventional(
-    head: list[np.ndarray], last, level, p1, u1, bases, extract, axis_n=None
-) -> tuple[list[np.ndarray], float]:
-    """Frames 0 .. n with the least offsets, and that sum, for frames 0 .. n-1 as the joint
-    placement puts them (``head``) and frame n ``last`` (None: free, level with ``level``).
+def _frame0_options(head: list[np.ndarray], p1, u1, bases) -> list[list[np.ndarray]]:
+    """Frames 0 .. n-1 with each frame 0 the conventional placement may take, preferred first.
 
     Frame 0 moves onto the base link, or another link rigidly attached to it, wherever axis 1
-    is that link's z axis (d1 is then the height, base the link's pose); each inner frame's x
-    takes the direction along its common normal (or z × z) that makes the joint offsets
-    smallest, a and alpha taking the sign. Flipping x_k adds pi to the offsets of rows k and
-    k+1 only, so the smallest sum of |offset| is found exactly by a two-state walk along the
-    chain (no search). Where frame 0 on a link costs more offset than frame 0 at joint 1's x,
-    joint 1's x is kept on the base's origin (base Rz).
+    is that link's z axis (d1 is then the height, base the link's pose); on the base link also
+    with joint 1's x kept (base Rz), for a URDF whose joint 1 origin has a yaw. Last, frame 0
+    at joint 1's URDF frame (the joint placement's).
     """
-    candidates = []
+    options = []
     for name, _, pose in bases:
         on = _base_frame0(p1, u1, pose)
         if on is None:
             continue
-        candidates.append([on, *head[1:]])
-        if name == bases[0][0]:  # the base link itself: also with joint 1's x (base = Rz)
+        options.append([on, *head[1:]])
+        if name == bases[0][0]:  # the base link itself
             turned = head[0].copy()
             turned[:3, 3] = on[:3, 3]
-            candidates.append([turned, *head[1:]])
-    candidates.append(head)
-    results = [_least_offsets(option, last, level, extract, axis_n) for option in candidates]
+            options.append([turned, *head[1:]])
+    options.append(head)
+    return options
+
+
+def _conventional(options, last, level, extract, axis_n=None, inner=None) -> tuple[list[np.ndarray], float]:
+    """Frames 0 .. n with the least offsets, and that sum, for frames 0 .. n-1 as ``options``
+    (``_frame0_options``) and frame n ``last`` (None: free, level with ``level``).
+
+    Each inner frame's x takes the direction along its common normal (or z × z) that makes the
+    joint offsets smallest, a and alpha taking the sign. Flipping x_k adds pi to the offsets of
+    rows k and k+1 only, so the smallest sum of |offset| is found exactly by a two-state walk
+    along the chain (no search). Of equal sums the first option is taken. ``inner``: per option,
+    the thetas of rows 1 .. n-1 (they do not depend on frame n).
+    """
+    inner = inner or [None] * len(options)
+    results = [
+        _least_offsets(option, last, level, extract, axis_n, rows)
+        for option, rows in zip(options, inner, strict=True)
+    ]
     least = min(cost for _, cost in results)
     return next((flipped, cost) for flipped, cost in results if cost <= least + 1e-12)  # the first of equals
 
@@ -260,18 +273,27 @@ def _base_frame0(p1, u1, pose) -> np.ndarray | None:
     return _frame(o - off, u1, pose[:3, 0])
 
 
+def _theta(extract, a: np.ndarray, b: np.ndarray) -> float:
+    """theta of the row from frame a to frame b (it depends on their rotations only)."""
+    m = np.eye(4)
+    m[:3, :3] = a[:3, :3].T @ b[:3, :3]
+    return extract(m)[0]
+
+
 def _least_offsets(
-    frames: list[np.ndarray], last, level, extract, axis_n=None
+    frames: list[np.ndarray], last, level, extract, axis_n=None, inner=None
 ) -> tuple[list[np.ndarray], float]:
     """Frames 0 .. n-1 (inner ones flipped, x -> -x) and frame n that minimise the sum of |theta|
     over the rows; ties keep x.
 
     ``last``: frame n, kept; None: frame n is free, with x along the final x_{n-1} (row n has no
     offset), on the last axis ``axis_n`` (point, direction) level with the point ``level``.
+    ``inner``: the thetas of rows 1 .. n-1, where the caller has them.
     """
     n = len(frames)
-    ends = [*frames, last] if last is not None else frames
-    theta = [extract(tf.inverse(ends[i]) @ ends[i + 1])[0] for i in range(len(ends) - 1)]
+    if inner is None:
+        inner = [_theta(extract, frames[i], frames[i + 1]) for i in range(n - 1)]
+    theta = [*inner, _theta(extract, frames[-1], last)] if last is not None else list(inner)
 
     def cost(i: int, changed: bool) -> float:
         if i >= len(theta):
