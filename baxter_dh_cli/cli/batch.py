@@ -201,11 +201,13 @@ def _summary(records, err, check: bool) -> None:
 
     # the title on its own line: a table title is padded to the table's width
     _line(err, "baxter-dh batch" + (" --check" if check else ""))
-    width = max(16, err.width // 4) if err.is_terminal else None
-    names = short_names([r.file for r in records], width)
+    # a log keeps each file's path whole (it is read with grep); a terminal's narrow columns get
+    # the shortest unique suffixes, cut in the middle where still too long
+    files = [r.file for r in records]
+    names = short_names(files, max(16, err.width // 4)) if err.is_terminal else {f: f for f in files}
     table = Table()
     longest = max((len(n) for n in names.values()), default=4)
-    table.add_column("file", no_wrap=True, min_width=min(longest, width or longest))
+    table.add_column("file", no_wrap=err.is_terminal, min_width=min(longest, max(16, err.width // 4)))
     for col in ("chain", "status", "max mm", "s", "outputs / error"):
         table.add_column(col, overflow="fold")
     for r in records:
