@@ -176,7 +176,9 @@ def test_a_small_robot_still_takes_the_tip_z_line_within_1_m():
     s = -0.03 / tip[0, 2]  # where the tip's z line crosses x = 0
     assert s == pytest.approx(0.5, rel=1e-12) or s == pytest.approx(-0.5, rel=1e-12)
     chain = urdfgen.extract(urdfgen.serial(joints))
-    model = dh.solve(chain, "standard")
+    # The joint placement puts frame n by the tip (the conventional one by the links rigidly
+    # attached to joint 1's child: here that child itself, with the tool the fixed joint).
+    model = dh.solve(chain, "standard", "joint")
     tool = model.tool
     np.testing.assert_allclose(tool[:3, 2], (0.0, 0.0, 1.0), rtol=0, atol=1e-12)
     np.testing.assert_allclose(tool[:3, 3], (0.0, 0.0, -s), rtol=0, atol=1e-12)
