@@ -347,6 +347,15 @@ def _matlab_function(output: str) -> str:
     return stem
 
 
+def _is_folder(path: str) -> bool:
+    import os
+
+    try:
+        return os.path.isdir(path)
+    except (OSError, ValueError):  # a name with a NUL: the reader says what is wrong
+        return False
+
+
 def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet, verbose) -> None:
     """One input, one chain, one output: ``options`` are api.convert's keywords."""
     from baxter_dh_cli import api, export
@@ -362,6 +371,12 @@ def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet
         if to_file:
             out.check_target(output)
         path, stdin_text = _read_input(inputs)
+        if path not in (None, "-") and _is_folder(path):
+            raise _fail(
+                f"{path}: is a directory, not a URDF or xacro file; to convert every description in "
+                f"it, add --out-dir FOLDER",
+                1,
+            )
         conv = api.convert(path, stdin_text=stdin_text, **options)
         err = Stderr()
         for line in conv.warnings:
@@ -375,9 +390,9 @@ def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet
         if not quiet and not table_on_stdout:
             from baxter_dh_cli.export import to_table as table
 
-            err.lines(table.lines(conv, verbose))
-        if not quiet:  # rounded angles made exact: said, and recorded in the JSON (idealisation)
-            for line in conv.notices:
+            err.lines(table.lines(conv, verbose, err.width))
+        if not quiet and table_on_stdout:  # rounded angles made exact: said (the summary says it
+            for line in conv.notices:  # too, and the JSON records it as idealisation)
                 err.line(line)
         failed = conv.report is not None and not conv.report.passed
         dyn_report = conv.dynamics.report if conv.dynamics is not None else None
@@ -393,7 +408,7 @@ def _convert_one(inputs, fmt, output, options: dict, *, force, self_check, quiet
             from baxter_dh_cli.messages import console as make_console
 
             console = make_console(sys.stdout)
-            for item in table.renderables(conv):
+            for item in table.renderables(conv, console.width):
                 console.print(item)
         else:
             text = export.render(conv, the_format, self_check=self_check, name=function)
