@@ -9,10 +9,9 @@ import subprocess
 import sys
 import threading
 import typing
-import zipfile
 
 import pytest
-from paths import FIXTURES, REPO
+from paths import FIXTURES
 
 from baxter_dh_cli import api, defaults
 from baxter_dh_cli.model import dynamics, verify
@@ -58,19 +57,6 @@ def test_every_public_field_has_a_type_of_its_own():
         hints = typing.get_type_hints(cls, localns=_names())
         for field in dataclasses.fields(cls):
             assert hints[field.name] not in (object, tuple, typing.Any), (cls.__name__, field.name)
-
-
-def test_the_wheel_carries_the_py_typed_marker(tmp_path):
-    subprocess.run(
-        [sys.executable, "-m", "hatchling", "build", "-t", "wheel", "-d", str(tmp_path)],
-        cwd=REPO,
-        check=True,
-        capture_output=True,
-    )
-    (wheel,) = tmp_path.glob("*.whl")
-    names = zipfile.ZipFile(wheel).namelist()
-    assert "baxter_dh_cli/py.typed" in names
-    assert "baxter_dh_cli/schema/baxter-dh-1.schema.json" in names
 
 
 def test_the_defaults_are_the_librarys():

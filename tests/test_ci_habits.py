@@ -26,3 +26,26 @@ def test_mypy_checks_the_model_modules_and_is_a_test_dependency():
     assert all((REPO / f).exists() for f in files)
     test_extra = text.split("test = [", 1)[1].split("]", 1)[0]
     assert '"mypy' in test_extra
+
+
+def test_ci_runs_the_readmes_two_commands_in_a_fresh_venv_it_makes():
+    """.ci/run makes a plain venv (no --system-site-packages: what the machine's Python has is
+    not seen), outside the repository, activates it, and only then installs and runs anything:
+    the README's two commands, line for line, in their order."""
+    lines = [s.strip() for s in (REPO / ".ci" / "run").read_text().splitlines()]
+    code = [s for s in lines if s and not s.startswith("#")]
+    venv = next(i for i, s in enumerate(code) if " -m venv " in s)
+    assert "--system-site-packages" not in code[venv] and "mktemp -d" in " ".join(code[:venv])
+    assert '"$ci_dir/venv"' in code[venv] and "trap 'rm -rf \"$ci_dir\"' EXIT" in code
+    activate = code.index('source "$ci_dir/venv/bin/activate"')
+    assert activate == venv + 1
+    first_pip = next(i for i, s in enumerate(code) if "pip " in s)
+    assert first_pip > activate
+    readme = (REPO / "README.md").read_text()
+    blocks = [b.strip() for b in re.findall(r"```sh\n(.*?)\n```", readme, re.S)[:2]]
+    assert blocks == ["pip install . && baxter-dh convert", "pip install '.[test]' && python -m pytest -q"]
+    at = [code.index(b) for b in blocks]
+    assert activate < at[0] < at[1]
+    # the linters run from the venv too, with BAXTER_DH_REQUIRE_OCTAVE=1 set for the tests
+    assert all(activate < code.index(step) for step in ("ruff check .", "ruff format --check .", "mypy"))
+    assert code.index("export BAXTER_DH_REQUIRE_OCTAVE=1") < at[1]
