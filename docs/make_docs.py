@@ -13,6 +13,10 @@ NAME is one of QUOTES below: each runs the CLI (in a temporary folder, so the co
 the files' headers are the ones shown), the exported scripts (the Robotics Toolbox for Python,
 GNU Octave) and cuts the excerpt shown. tests/test_docs.py runs this into memory and fails when
 a page differs. Needs the test extras (pip install '.[test]') and octave-cli.
+
+A quote is current when it says what the tool prints, numbers aside only where they are float
+noise (``same_but_noise``): Octave, numpy and the BLAS may print a residual of 1.59872e-11 on
+one machine and 1.59801e-11 on another. A page is rewritten only when it is stale by that rule.
 """
 
 from __future__ import annotations
@@ -219,6 +223,38 @@ QUOTES = {
 }
 
 
+# --- when a quote is current ------------------------------------------------------------------
+
+_NUMBER = re.compile(r"(?<![\w.])([-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?)(?![\w.])")
+RESIDUAL = 1e-9  # a residual below this, in its own unit (mm, mrad, m, rad, N m), is float noise
+RELATIVE = 1e-12  # two numbers agreeing to 12 significant digits differ in float noise only
+
+
+def same_number(a: str, b: str) -> bool:
+    """Two printed numbers that differ only in float noise: equal, or both residuals below
+    RESIDUAL (a verification's 4.61e-13 mm, a self-check's 1.59872e-11), or equal to RELATIVE
+    (0.30000000000000004 and 0.3)."""
+    x, y = float(a), float(b)
+    if x == y or (abs(x) < RESIDUAL and abs(y) < RESIDUAL):
+        return True
+    return abs(x - y) <= RELATIVE * max(abs(x), abs(y))
+
+
+def same_but_noise(old: str, new: str) -> bool:
+    """Whether ``old`` and ``new`` say the same: the text between numbers exactly (white space
+    too), the numbers by same_number."""
+    a, b = _NUMBER.split(old), _NUMBER.split(new)
+    if len(a) != len(b):
+        return False
+    # re.split with one group alternates text (even places) and numbers (odd places)
+    return all(x == y if i % 2 == 0 else same_number(x, y) for i, (x, y) in enumerate(zip(a, b, strict=True)))
+
+
+def stale(pages: dict[Path, tuple[str, str]]) -> list[Path]:
+    """The pages whose quotes say something else than the tool prints today."""
+    return [path for path, (text, updated) in pages.items() if not same_but_noise(text, updated)]
+
+
 def splice(text: str, blocks: dict[str, str], page: str) -> str:
     """``text`` with every marked block replaced by its generated content."""
     out, at = [], 0
@@ -256,17 +292,15 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="only compare; exit 1 if a page is stale")
     opts = parser.parse_args(argv)
-    stale = 0
-    for path, (text, updated) in render_all().items():
-        if updated == text:
-            continue
-        stale += 1
+    pages = render_all()
+    out_of_date = stale(pages)
+    for path in out_of_date:
         if opts.check:
             print(f"{path.relative_to(REPO)}: quoted output is stale; run python docs/make_docs.py")
         else:
-            path.write_text(updated, encoding="utf-8")
+            path.write_text(pages[path][1], encoding="utf-8")
             print(f"updated {path.relative_to(REPO)}")
-    return 1 if (opts.check and stale) else 0
+    return 1 if (opts.check and out_of_date) else 0
 
 
 if __name__ == "__main__":

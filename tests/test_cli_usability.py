@@ -260,7 +260,7 @@ def test_quoted_outputs_are_current():
 
     octave.executable()  # docs/matlab.md quotes Octave: a skip (or a failure in CI) without it
     make_docs = _load(REPO / "docs" / "make_docs.py")
-    stale = [path.name for path, (text, updated) in make_docs.render_all().items() if text != updated]
+    stale = [path.name for path in make_docs.stale(make_docs.render_all())]  # float noise aside
     assert not stale, f"{stale}: quoted output is stale; run python docs/make_docs.py"
 
 

@@ -76,3 +76,29 @@ def test_json_format_example_is_the_tools_output():
     example = json.loads(re.search(r"```json\n(.*?)```", page, re.S).group(1))
     real = json.loads(export.render(api.convert(chain="left"), "json"))
     assert _matches_example(example, real) == []
+
+
+def test_quotes_may_differ_in_float_noise_and_nothing_else():
+    """make_docs' one rule for a current quote, both ways: a residual's digits, or digits past
+    the twelfth, may move; any other number, any word, any space may not."""
+    rule = _load(REPO / "docs" / "make_docs.py").same_but_noise
+    octave = "ans = 1.59872e-11\nmax 4.61e-13 mm, 3.88e-13 mrad; d = 0.27035"
+    noise = [
+        "ans = 1.59801e-11\nmax 4.61e-13 mm, 3.88e-13 mrad; d = 0.27035",  # Octave's residual
+        "ans = 1.59872e-11\nmax 5.2e-13 mm, 0 mrad; d = 0.27035",  # the verification's
+        "ans = 1.59872e-11\nmax 4.61e-13 mm, 3.88e-13 mrad; d = 0.27035000000000004",  # 17th digit
+    ]
+    meaning = [
+        "ans = 1.59872e-09\nmax 4.61e-13 mm, 3.88e-13 mrad; d = 0.27035",  # a residual of 1e-9: not noise
+        "ans = 1.59872e-11\nmax 4.61e-13 mm, 3.88e-13 mrad; d = 0.27036",  # a length
+        "ans = 1.59872e-11\nmax 4.61e-13 mm, 3.88e-13 mrad; d = 0.2703",
+        "ans = 1.59872e-11\nmax 4.61e-13 mm, 3.88e-13 mrad; a = 0.27035",  # a word
+        "ans = 1.59872e-11\nmax 4.61e-13 mm,  3.88e-13 mrad; d = 0.27035",  # a space
+        "ans = 1.59872e-11\nmax 4.61e-13 mm, 3.88e-13 mrad; d = 0.27035 1",  # one number more
+        "ans = 1.59872e-11\nmax 4.61e-13 mm, 3.88e-13 mrad; d = -0.27035",
+    ]
+    assert rule(octave, octave)
+    for other in noise:
+        assert rule(octave, other) and rule(other, octave), other
+    for other in meaning:
+        assert not rule(octave, other) and not rule(other, octave), other
