@@ -165,10 +165,17 @@ def test_check_compares_scripts_number_by_number(tmp_path):
     from baxter_dh_cli.analysis import drift
 
     old = "L(1) = Link('revolute', 'd', 0.27035, 'a', 0.069);\n% command: baxter-dh convert x\n"
-    assert not drift.differs(old, old.replace("0.27035", "0.2703500000001"), 1e-9)
-    assert not drift.differs(old, old.replace("convert x", "convert y --check"), 1e-9)  # provenance
-    assert drift.differs(old, old.replace("0.27035", "0.27036"), 1e-9)
-    assert drift.differs(old, old.replace("revolute", "prismatic"), 1e-9)
+    assert not drift.differs(old, old.replace("0.27035", "0.2703500000001"), 1e-9, "rtb-matlab")
+    assert drift.differs(old, old.replace("0.27035", "0.27036"), 1e-9, "rtb-matlab")
+    assert drift.differs(old, old.replace("revolute", "prismatic"), 1e-9, "rtb-matlab")
+    # A line that only starts like provenance, outside the header block the exporter writes, is
+    # compared as any other (issue 18.2); in the header block, the command is provenance.
+    assert drift.differs(old, old.replace("convert x", "convert y --check"), 1e-9, "rtb-matlab")
+    from baxter_dh_cli import api, export
+
+    text = export.render(api.convert(str(THREE_LINK), samples=5), "rtb-matlab", command="baxter-dh convert x")
+    found = drift.compare(text, text.replace("convert x", "convert y --check"), 1e-9, "rtb-matlab")
+    assert not found.differs and found.provenance == ["command"]
 
 
 def test_batch_outputs_are_what_a_single_convert_writes(tmp_path):

@@ -57,6 +57,7 @@ class Record:
     dynamics_verification: dict | None = None  # with --verify-dynamics
     skipped_outputs: dict[str, str] = field(default_factory=dict)  # format -> why it cannot be written
     provenance_changed: dict[str, list[str]] = field(default_factory=dict)  # --check: output -> keys
+    differing: list[str] = field(default_factory=list)  # --check: every output that differs
     # --check: format -> (the other placement, its text): a committed output that equals it
     # differs only in its frame placement (not in the report)
     other_placement: dict[str, tuple[str, str]] = field(default_factory=dict)
@@ -75,6 +76,7 @@ class Record:
             "verification": self.verification,
             "skipped_outputs": dict(self.skipped_outputs),
             "provenance_changed": {k: list(v) for k, v in self.provenance_changed.items()},
+            "differing_outputs": list(self.differing),
             **({"dynamics_verification": self.dynamics_verification} if self.dynamics_verification else {}),
         }
 

@@ -124,22 +124,21 @@ def _check_one(record, folder: Path, name: str, fmt: str, text: str, tolerance: 
     try:
         committed = outdir.read_committed(folder, name)
     except outdir.NotText as e:  # a committed file no run of the tool writes: a difference
-        record.status, record.error = "differs", str(e)
+        _differs(record, target, " (not UTF-8)")
         _line(err, str(e))
         return
     if committed is None:
-        record.status = "differs"
-        record.error = f"{target} is missing"
+        _differs(record, target, " (missing)")
         _line(err, f"{target}: missing")
         return
     found = drift.compare(committed, text, tolerance, fmt)
-    if found.provenance:  # reported, never a difference
+    if found.provenance:  # recorded either way; "not a difference" only where it is not one
         record.provenance_changed[name] = found.provenance
-        keys = ", ".join(found.provenance)
-        _line(err, f"{target}: provenance changed ({keys}); not a difference")
+        if not found.differs:
+            keys = ", ".join(found.provenance)
+            _line(err, f"{target}: provenance changed ({keys}); not a difference")
     if found.differs:
-        record.status = "differs"
-        record.error = f"{target} differs from what {record.file} gives"
+        _differs(record, target)
         other, other_text = record.other_placement.get(fmt, (None, None))
         if other_text is not None and not drift.compare(committed, other_text, tolerance, fmt).differs:
             # the same model in the other frames: one line, not a wall of number diffs
@@ -150,8 +149,18 @@ def _check_one(record, folder: Path, name: str, fmt: str, text: str, tolerance: 
                 f"regenerate it",
             )
             return
-        for line in drift.diff(committed, text, str(target)).splitlines():  # a committed file: hostile
+        shown = drift.diff(committed, text, str(target), tolerance=tolerance, fmt=fmt)
+        for line in shown.splitlines():  # a committed file: hostile
             _line(err, line)
+
+
+def _differs(record, target: Path, why: str = "") -> None:
+    """Mark one more output of ``record`` as differing: its error names every one of them."""
+    record.status = "differs"
+    record.differing.append(str(target) + why)
+    names = ", ".join(record.differing)
+    several = len(record.differing) > 1
+    record.error = f"{names} {'differ' if several else 'differs'} from what {record.file} gives"
 
 
 def _line(err, text: str) -> None:

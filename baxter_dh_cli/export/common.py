@@ -86,8 +86,26 @@ def command_line() -> str:
     return " ".join(shlex.quote(a) for a in argv)
 
 
+# The keys of the header block every script and LaTeX file carries, in its order (provenance());
+# --check (analysis/drift.py) recognises the block by them, at its place: those in
+# HEADER_PROVENANCE record how the file was made, the others (robot, chain, ...) its model.
+HEADER_KEYS = (
+    "generator",
+    "source",
+    "sha256",
+    "xacro args",
+    "robot",
+    "chain",
+    "convention",
+    "units",
+    "command",
+    "verification",
+)
+HEADER_PROVENANCE = ("generator", "source", "sha256", "xacro args", "command", "verification")
+
+
 def provenance(conv, command: str | None = None) -> list[tuple[str, str]]:
-    """(key, value) lines every script header carries."""
+    """(key, value) lines every script header carries, keys as in HEADER_KEYS."""
     src = conv.source
     args = " ".join(f"{k}:={v}" for k, v in sorted(src.args.items())) or "(none)"
     rep = conv.report
