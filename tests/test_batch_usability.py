@@ -146,21 +146,27 @@ def test_the_command_recorded_leaves_out_run_only_options(tmp_path):
 
 
 def test_text_formats_compare_numbers_within_the_tolerance_and_words_exactly():
-    old = (
-        "% sha256: 0123\n% command: baxter-dh convert a.urdf\n"
-        "L(1) = Link('revolute', 'd', 0.27035, 'a', 0.069, 'alpha', -pi/2);\n"
-    )
-    same = old.replace("0123", "4567").replace("a.urdf", "b.urdf")
+    from baxter_dh_cli import api, export
+
+    # The header block as the exporter writes it: its sha256 and command are provenance.
+    conv = api.convert(str(THREE_LINK), samples=5)
+    old = export.render(conv, "rtb-matlab", command="baxter-dh convert a.urdf")
+    same = old.replace(conv.source.sha256, "4567" * 16).replace("a.urdf", "b.urdf")
     found = drift.compare(old, same, 1e-9, "rtb-matlab")
     assert not found.differs and found.provenance == ["sha256", "command"]
-    assert not drift.differs(old, old.replace("0.27035", "0.2703500000001"), 1e-9, "rtb-matlab")
-    assert not drift.differs(old, old.replace("-pi/2", "-1.5707963267948966"), 1e-9, "rtb-matlab")
-    assert drift.differs(old, old.replace("0.27035", "0.27036"), 1e-9, "rtb-matlab")
-    assert drift.differs(old, old.replace("revolute", "prismatic"), 1e-9, "rtb-matlab")
-    # Rounded displays: a step of the last digit is no difference, more than that is.
+    # A lone line that starts like a header line is no header block: compared (issue 18.2).
+    lone = "% sha256: 0123\nL(1) = Link('revolute', 'd', 0.27035, 'a', 0.069, 'alpha', -pi/2);\n"
+    assert drift.differs(lone, lone.replace("0123", "4567"), 1e-9, "rtb-matlab")
+    line = "L(1) = Link('revolute', 'd', 0.27035, 'a', 0.069, 'alpha', -pi/2);\n"
+    assert not drift.differs(line, line.replace("0.27035", "0.2703500000001"), 1e-9, "rtb-matlab")
+    assert not drift.differs(line, line.replace("-pi/2", "-1.5707963267948966"), 1e-9, "rtb-matlab")
+    assert drift.differs(line, line.replace("0.27035", "0.27036"), 1e-9, "rtb-matlab")
+    assert drift.differs(line, line.replace("revolute", "prismatic"), 1e-9, "rtb-matlab")
+    # Rounded displays: compared within the tolerance, not within their printed digits (18.2).
     md = "| 1 | joint1 | q1 | 0.059674514 | 0 | -143.130102° |\n"
-    assert not drift.differs(md, md.replace("0.059674514", "0.059674515"), 1e-9, "markdown")
+    assert not drift.differs(md, md.replace("0.059674514", "0.0596745145"), 1e-9, "markdown")
     assert drift.differs(md, md.replace("0.059674514", "0.059674517"), 1e-9, "markdown")
+    assert drift.differs(md, md.replace("143.130102°", "143.130103°"), 1e-9, "markdown")  # 1.7e-8 rad
     assert drift.differs(md, md.replace("joint1", "joint2"), 1e-9, "markdown")  # names are words
 
 
@@ -178,6 +184,8 @@ def test_a_number_differs_exactly_when_it_moves_beyond_the_tolerance(x, delta, f
         return  # at the boundary itself float rounding decides; either answer is right
     if fmt == "json":
         old, new = (json.dumps({"joints": [{"d": v}], "generator": "baxter-dh"}) for v in (x, y))
+    elif fmt == "csv":
+        old, new = (f"joint,type,theta,d\nj1,revolute,0,{v!r}\n" for v in (x, y))
     else:
         old, new = (f"L(1) = Link('revolute', 'd', {v!r}, 'a', 0);" for v in (x, y))
     assert drift.differs(old, new, tol, fmt) == (moved > tol)
