@@ -2,8 +2,9 @@
 (the bundled robot, the JSON schema, py.typed, the ``baxter-dh`` entry point pipx and uv
 install), it works from the wheel alone, and the project metadata is filled in.
 
-The wheel is built without network (``--no-isolation``: the test extra installs ``build`` and
-hatchling); pipx and uv install the same wheel (docs/usage.md, "Installing").
+The sdist and, from it, the wheel are built as ``python -m build`` builds them, without network
+(``--no-isolation``: the test extra installs ``build`` and hatchling); pipx and uv install the
+same wheel (docs/usage.md, "Installing").
 """
 
 from __future__ import annotations
@@ -20,16 +21,30 @@ from paths import REPO
 
 
 @pytest.fixture(scope="module")
-def wheel(tmp_path_factory) -> Path:
+def dist(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("dist")
     done = subprocess.run(
-        [sys.executable, "-m", "build", "--wheel", "--no-isolation", "--outdir", str(out), str(REPO)],
+        [sys.executable, "-m", "build", "--no-isolation", "--outdir", str(out), str(REPO)],
         capture_output=True,
         text=True,
     )
     assert done.returncode == 0, done.stdout + done.stderr
-    (found,) = out.glob("baxter_dh_cli-*.whl")
+    return out
+
+
+@pytest.fixture(scope="module")
+def wheel(dist) -> Path:
+    (found,) = dist.glob("baxter_dh_cli-*.whl")  # built from the sdist, as build does
     return found
+
+
+def test_the_sdist_holds_what_the_tests_need(dist):
+    import tarfile
+
+    (sdist,) = dist.glob("baxter_dh_cli-*.tar.gz")
+    names = {n.split("/", 1)[1] for n in tarfile.open(sdist).getnames() if "/" in n}
+    assert {"pyproject.toml", "README.md", "tests/conftest.py", "fixtures/three_link.urdf"} <= names
+    assert "baxter_dh_cli/schema/baxter-dh-1.schema.json" in names and "docs/usage.md" in names
 
 
 def test_the_wheel_holds_the_bundled_robot_the_schema_and_py_typed(wheel):
