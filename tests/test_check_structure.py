@@ -232,3 +232,31 @@ def test_the_diff_leaves_out_lines_within_the_tolerance():
     shown = drift.diff(json.dumps(doc, indent=2), text, "x.json", tolerance=1e-9, fmt="json")
     changed = [line for line in shown.splitlines() if line.startswith(("-", "+")) and '"' in line]
     assert len(changed) == 2 and all('"d"' in line for line in changed), shown
+
+
+@pytest.mark.parametrize("fmt", [f for f in FORMATS if f != "json"])
+def test_every_line_is_compared_but_the_header_provenance(fmt):
+    """A word added to any line of an output is a difference, but on the header block's
+    provenance lines (generator, source, sha256, xacro args, command, verification), where it is
+    reported: nothing else is set aside, wherever it stands and whatever it starts with."""
+    from baxter_dh_cli.export.common import HEADER_PROVENANCE
+
+    conv = api.convert(str(THREE_LINK), samples=5, verify_dynamics=fmt == "table")
+    text = export.render(conv, fmt, command="baxter-dh convert arm.urdf")
+    lines = text.split("\n")
+    set_aside = []
+    for i in range(len(lines)):
+        tampered = "\n".join(lines[:i] + [lines[i] + " X"] + lines[i + 1 :])
+        found = drift.compare(tampered, text, 1e-9, fmt)
+        if not found.differs:
+            set_aside.append(lines[i].lstrip("% ").split(":", 1)[0])
+            assert found.provenance, (fmt, lines[i])
+    header = fmt in ("latex", "rtb-matlab", "rst-matlab", "matlab", "rtb-python")
+    assert set_aside == (list(HEADER_PROVENANCE) if header else []), fmt
+
+
+def test_a_crlf_inside_a_csv_cell_is_kept():
+    conv = api.convert(str(THREE_LINK), samples=5)
+    text = export.render(conv, "csv").replace("joint1", '"joint\r\n1"')
+    assert not drift.differs(text, text, 1e-9, "csv")
+    assert drift.differs(text.replace('"joint\r\n1"', '"joint\n1"'), text, 1e-9, "csv")
