@@ -28,6 +28,15 @@ def required() -> bool:
     return flag not in ("", "0", "false", "no") or ci in ("1", "true", "yes")
 
 
+def missing() -> bool:
+    return shutil.which("octave-cli") is None and shutil.which("octave") is None
+
+
+# For a test that needs Octave throughout: skipped without it, except where it is required (it
+# then runs, and fails in executable(), as every other Octave test does).
+needs = pytest.mark.skipif(missing() and not required(), reason=INSTALL)
+
+
 def executable() -> str:
     """The Octave executable; without one, a skip (a failure where it is required) saying how to get it."""
     exe = shutil.which("octave-cli") or shutil.which("octave")

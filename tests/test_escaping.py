@@ -20,11 +20,11 @@ import dataclasses
 import io
 import json
 import re
-import shutil
 import subprocess
 import sys
 from xml.sax.saxutils import escape as xml_escape
 
+import octave
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -472,10 +472,7 @@ def test_imported_scripts_hold_the_names(plain, tmp_path_factory, batch):
 
 # --- MATLAB in GNU Octave -----------------------------------------------------------------------
 
-needs_octave = pytest.mark.skipif(
-    shutil.which("octave-cli") is None and shutil.which("octave") is None,
-    reason="GNU Octave is not installed (Debian: apt-get install -y octave); the .m files are run in it",
-)
+needs_octave = octave.needs  # a skip without Octave, a failure where CI requires it
 
 
 def hex_line(expression: str) -> str:

@@ -9,7 +9,6 @@ usage error before any work; stdout keeps NAME_fkine; batch mode picks a name th
 from __future__ import annotations
 
 import re
-import shutil
 
 import numpy as np
 import octave
@@ -56,10 +55,7 @@ def urdf_poses(conv, k: int = 5) -> tuple[np.ndarray, np.ndarray]:
     return q, np.array([kinematics.chain_fk(conv.chain, conv.chain.expand(qi)) for qi in q])
 
 
-needs_octave = pytest.mark.skipif(
-    shutil.which("octave-cli") is None and shutil.which("octave") is None,
-    reason="GNU Octave is not installed (Debian: apt-get install -y octave); the function is called in it",
-)
+needs_octave = octave.needs  # a skip without Octave, a failure where CI requires it
 
 
 @needs_octave
