@@ -260,3 +260,11 @@ def test_a_crlf_inside_a_csv_cell_is_kept():
     text = export.render(conv, "csv").replace("joint1", '"joint\r\n1"')
     assert not drift.differs(text, text, 1e-9, "csv")
     assert drift.differs(text.replace('"joint\r\n1"', '"joint\n1"'), text, 1e-9, "csv")
+
+
+def test_a_move_far_below_the_tolerance_is_no_difference_in_any_format(robot, tmp_path):
+    urdf, models = robot
+    urdf.write_text(urdf.read_text().replace('<origin xyz="0.25 0 0"', '<origin xyz="0.2500000000001 0 0"'))
+    r, record = check(robot, tmp_path)
+    assert r.exit_code == 0, r.stderr
+    assert record["status"] == "unchanged" and record["differing_outputs"] == []
