@@ -17,9 +17,10 @@ from baxter_dh_cli.analysis import drift
 
 THREE_LINK = FIXTURES / "three_link.urdf"
 FORMATS = ("json", "csv", "markdown", "latex", "table", "rtb-matlab", "rst-matlab", "matlab", "rtb-python")
+FORMATS += ("rtb-python-ets",)
 SUFFIX = {"json": ".json", "csv": ".csv", "markdown": ".md", "latex": ".tex", "table": ".txt"}
 SUFFIX |= {"rtb-matlab": "_rtb_matlab.m", "rst-matlab": "_rst_matlab.m", "matlab": "_matlab.m"}
-SUFFIX |= {"rtb-python": ".py"}
+SUFFIX |= {"rtb-python": ".py", "rtb-python-ets": "_ets.py"}
 
 
 def formats(*args):
@@ -251,7 +252,7 @@ def test_every_line_is_compared_but_the_header_provenance(fmt):
         if not found.differs:
             set_aside.append(lines[i].lstrip("% ").split(":", 1)[0])
             assert found.provenance, (fmt, lines[i])
-    header = fmt in ("latex", "rtb-matlab", "rst-matlab", "matlab", "rtb-python")
+    header = fmt in ("latex", "rtb-matlab", "rst-matlab", "matlab", "rtb-python", "rtb-python-ets")
     assert set_aside == (list(HEADER_PROVENANCE) if header else []), fmt
 
 

@@ -101,6 +101,7 @@ LAYOUTS: dict[str, Layout] = {
     "matlab": Layout(header="%   ", self_check=re.compile(r"function err = self_check\(\)$")),
     "rtb-python": Layout(header="", inert=_in_docstring, self_check=re.compile(r"# The self-check: ")),
 }
+LAYOUTS["rtb-python-ets"] = LAYOUTS["rtb-python"]  # the same docstring header and self-check
 _PLAIN = Layout()  # no format named: every line is the model's
 
 
