@@ -207,7 +207,12 @@ def convert_chain(
     report, idealisation, the_chain = None, None, written
     if rounding is not None:  # rounded angles made exact: verified against the idealised chain
         the_chain = solved
-        distance = verify.check(written, model, samples=r.samples, seed=r.seed, tolerance=r.tolerance)
+        # The distance from the URDF as written on the verification's configurations, in the
+        # same pass (one draw, one DH product for both).
+        chains = [solved, written] if r.verify_model else [written]
+        found = verify.check_each(chains, model, samples=r.samples, seed=r.seed, tolerance=r.tolerance)
+        distance = found[-1]
+        report = found[0] if r.verify_model else None
         idealisation = Idealisation(
             rounding,
             written,
@@ -215,7 +220,7 @@ def convert_chain(
             idealise.bound(rounding, written),
             tuple(idealise.notices(rounding, distance)),
         )
-    if r.verify_model:
+    elif r.verify_model:
         report = verify.check(the_chain, model, samples=r.samples, seed=r.seed, tolerance=r.tolerance)
     lap("verify")
     with naming(source.label):  # (a mimic coupling off the chain that overflows, say)

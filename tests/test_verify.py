@@ -30,25 +30,52 @@ def test_fast_rows_are_the_products_of_the_transforms(baxter):
     np.testing.assert_allclose(kinematics.dh_poses_3x4(model, q), dh[:, :3, :], rtol=0, atol=1e-13)
 
 
+def _counted_products(monkeypatch) -> list[int]:
+    """The number of configurations of each product ``verify`` computes (URDF or DH)."""
+    calls: list[int] = []
+    poses_columns = kinematics.poses_columns
+
+    def counted(plan, q, start, trig=None):
+        calls.append(len(q))
+        return poses_columns(plan, q, start, trig)
+
+    monkeypatch.setattr(kinematics, "poses_columns", counted)
+    return calls
+
+
 def test_100000_samples_take_a_handful_of_array_calls(baxter, monkeypatch):
     chain, model = baxter
-    calls = {"urdf": [], "dh": []}
-    chain_poses_3x4, dh_poses_3x4 = kinematics.chain_poses_3x4, kinematics.dh_poses_3x4
-
-    def counted(name, f):
-        def wrapper(what, q, trig=None):
-            calls[name].append(len(q))
-            return f(what, q, trig)
-
-        return wrapper
-
-    monkeypatch.setattr(kinematics, "chain_poses_3x4", counted("urdf", chain_poses_3x4))
-    monkeypatch.setattr(kinematics, "dh_poses_3x4", counted("dh", dh_poses_3x4))
+    calls = _counted_products(monkeypatch)
     report = verify.check(chain, model, samples=100_000)
     blocks = math.ceil(100_001 / verify.BLOCK)  # the zero pose and the samples
-    assert calls["urdf"] == calls["dh"] and len(calls["urdf"]) == blocks
-    assert sum(calls["urdf"]) == 100_001 and max(calls["urdf"]) == verify.BLOCK
+    assert len(calls) == 2 * blocks  # the URDF's and the DH model's product, block by block
+    assert sum(calls) == 2 * 100_001 and max(calls) == verify.BLOCK
     assert report.passed and report.samples == 100_000
+
+
+def test_the_distance_from_the_urdf_as_written_shares_the_pass(monkeypatch):
+    """Baxter's rounded angles: verified against the idealised chain and measured against the
+    chain as written on the same configurations, with one DH product for both."""
+    conv = api.convert(chain="left", samples=10)
+    solved, written, model = conv.chain, conv.idealisation.written_chain, conv.model
+    alone = [verify.check(c, model, samples=3000, seed=5) for c in (solved, written)]
+    calls = _counted_products(monkeypatch)
+    both = verify.check_each([solved, written], model, samples=3000, seed=5)
+    assert len(calls) == 3 and sum(calls) == 3 * 3001  # URDF as meant, as written, DH: once each
+    for one, shared in zip(alone, both, strict=True):
+        assert (one.samples, one.seed) == (shared.samples, shared.seed)
+        for key in ("max_position", "mean_position", "max_orientation", "mean_orientation"):
+            assert getattr(shared, key) == pytest.approx(getattr(one, key), rel=1e-12, abs=1e-18)
+    assert both[1].max_position > 1e3 * both[0].max_position  # the written chain is the far one
+
+
+def test_configurations_are_numpys_uniform_draws():
+    """The same configurations as ``rng.uniform(lower, upper)`` draws, bit for bit."""
+    conv = api.convert(chain="left", samples=10)
+    bounds = verify.sample_ranges(conv.chain)
+    q = verify.configurations(conv.chain, 5000, seed=9)
+    expected = np.random.default_rng(9).uniform(bounds[:, 0], bounds[:, 1], size=(5000, len(bounds)))
+    assert np.array_equal(q[0], np.zeros(len(bounds))) and np.array_equal(q[1:], expected)
 
 
 @pytest.mark.parametrize(("lower", "upper"), [("0", "0"), ("0.7", "0.7"), ("0.2", "0.2001")])

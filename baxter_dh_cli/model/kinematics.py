@@ -148,7 +148,13 @@ def _product(plan, q, start) -> np.ndarray:
 
 
 def _poses_3x4(plan, q, start, trig=None) -> np.ndarray:
-    """The top three rows of the product, (count, 3, 4), for configurations q (count, n).
+    """The top three rows of the product, (count, 3, 4), for configurations q (count, n)."""
+    return poses_columns(plan, q, start, trig).transpose(2, 1, 0)
+
+
+def poses_columns(plan, q, start, trig=None) -> np.ndarray:
+    """The top three rows of the product, as columns: (4, 3, count), ``[k, r, i]`` being row r,
+    column k of configuration i's pose, for configurations q (count, n).
 
     ``trig``: (cos q, sin q), when the caller has them (verification shares them between the
     URDF and the DH product: the sines and cosines are most of the arithmetic).
@@ -157,29 +163,42 @@ def _poses_3x4(plan, q, start, trig=None) -> np.ndarray:
     count = q.shape[0]
     cos_q, sin_q = (np.cos(q), np.sin(q)) if trig is None else trig
     start = np.asarray(start, dtype=float)
-    # The first constant factor folds into the start. The poses are kept transposed: the
-    # columns of all three rows of every pose as four contiguous vectors (4, 3·count), so
-    # pose · M is Mᵀ · (that), one BLAS call, and a joint's motion touches whole vectors.
+    # The first constant factor folds into the start. The poses are kept transposed: each
+    # column of all three rows of every pose is one contiguous (3, count) block, so pose · M
+    # is Mᵀ · (4, 3·count), one BLAS call, and a joint's motion is whole-vector arithmetic with
+    # the configuration's cos and sin broadcast over the three rows.
     first = (start @ steps[0][0])[:3] if steps else start[:3]
-    cols = np.ascontiguousarray(np.broadcast_to(first.T[:, None, :], (4, count, 3))).reshape(4, 3 * count)
+    cols = np.empty((4, 3, count))
+    cols[...] = first.T[:, :, None]
+    scratch = np.empty((3, count))
     for i, (m, prismatic, shift) in enumerate(steps):
         if i:
-            cols = m.T @ cols
+            cols = (m.T @ cols.reshape(4, -1)).reshape(4, 3, count)
         if prismatic:  # · Tz(q + shift): the translation column gains that times the z column
-            cols[3] += np.repeat(q[:, i] + shift, 3) * cols[2]
-        else:  # · Rz(q + shift): the x and y columns turn; cos and sin of the sum from q's
-            c, s = cos_q[:, i], sin_q[:, i]
-            if shift:
-                cs, ss = np.cos(shift), np.sin(shift)
-                c, s = c * cs - s * ss, s * cs + c * ss
-            c, s = np.repeat(c, 3), np.repeat(s, 3)
-            x = cols[0].copy()
-            cols[0] *= c
-            cols[0] += s * cols[1]
-            cols[1] *= c
-            cols[1] -= s * x
-    cols = end.T @ cols
-    return cols.reshape(4, count, 3).transpose(1, 2, 0)
+            cols[3] += (q[:, i] + shift) * cols[2]
+            continue
+        # · Rz(q + shift): the x and y columns turn; cos and sin of the sum from q's
+        c, s = cos_q[:, i], sin_q[:, i]
+        if shift:
+            cs, ss = np.cos(shift), np.sin(shift)
+            c, s = c * cs - s * ss, s * cs + c * ss
+        x, y = cols[0], cols[1]
+        np.multiply(x, s, out=scratch)  # x·s, before x turns
+        x *= c
+        x += s * y
+        y *= c
+        y -= scratch
+    return (end.T @ cols.reshape(4, -1)).reshape(4, 3, count)
+
+
+def chain_plan(chain) -> tuple[list, np.ndarray]:
+    """The constant factors of a URDF chain's product (``poses_columns``'s plan)."""
+    return _chain_steps(chain)
+
+
+def dh_plan(model) -> tuple[list, np.ndarray]:
+    """The constant factors of a DH model's product, base not included."""
+    return _dh_steps(model)
 
 
 def chain_poses_3x4(chain, q, trig=None) -> np.ndarray:

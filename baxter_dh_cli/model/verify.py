@@ -14,7 +14,6 @@ import numpy as np
 from baxter_dh_cli import defaults
 from baxter_dh_cli.errors import ConversionError, LimitError, VerificationError
 from baxter_dh_cli.model import kinematics
-from baxter_dh_cli.model import transforms as tf
 
 DEFAULT_SAMPLES = defaults.SAMPLES
 DEFAULT_TOLERANCE = defaults.TOLERANCE  # m and rad
@@ -142,24 +141,55 @@ def configurations(chain, samples: int, seed: int = 0) -> np.ndarray:
         raise ConversionError(f"--seed {seed}: expected a non-negative integer")
     bounds = sample_ranges(chain)
     require_size(samples, len(chain.joints))
-    rng = np.random.default_rng(seed)
-    q = rng.uniform(bounds[:, 0], bounds[:, 1], size=(samples, len(bounds)))
-    return np.vstack([np.zeros((1, len(bounds))), q])
+    # rng.uniform(lo, hi) is lo + (hi - lo) · random(), drawn in the same order: the same
+    # numbers bit for bit (tests/test_verify.py), at half the cost of its broadcasting loop.
+    q = np.zeros((samples + 1, len(bounds)))
+    np.random.default_rng(seed).random(out=q[1:])
+    q[1:] *= bounds[:, 1] - bounds[:, 0]
+    q[1:] += bounds[:, 0]
+    return q
 
 
 def errors(chain, model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Position (m) and orientation (rad) error of the DH model at configurations q (independent)."""
-    full = chain.expand(q).reshape(-1, len(chain.joints))
-    trig = (np.cos(full), np.sin(full))  # shared by both products
-    urdf = kinematics.chain_poses_3x4(chain, full, trig)
-    dh = kinematics.dh_poses_3x4(model, full, trig)
-    position = np.linalg.norm(urdf[:, :, 3] - dh[:, :, 3], axis=-1)
-    orientation = tf.rotation_angle(urdf, dh)
+    q = np.asarray(q, dtype=float)
+    flat = q.reshape(-1, q.shape[-1])
+    plans = [kinematics.chain_plan(chain)]
+    ((position, orientation),) = _errors([chain], model, flat, kinematics.dh_plan(model), plans)
     return position.reshape(q.shape[:-1]), orientation.reshape(q.shape[:-1])
 
 
+def _errors(chains, model, q, dh_plan, plans) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(position, orientation) errors of the DH model against each chain at configurations q
+    (count, n_vars): one DH product, shared by every chain; the sines and cosines shared too
+    where the chains' joint values are the same."""
+    full = chains[0].expand(q)
+    trig = (np.cos(full), np.sin(full))
+    dh = kinematics.poses_columns(dh_plan, full, model.base, trig)
+    out = []
+    for chain, plan in zip(chains, plans, strict=True):
+        values = full if chain is chains[0] else chain.expand(q)
+        shared = values is full or np.array_equal(values, full)
+        urdf = kinematics.poses_columns(plan, values, _EYE, trig if shared else None)
+        out.append(_distances(urdf, dh))
+    return out
+
+
+_EYE = np.eye(4)
+
+
+def _distances(urdf: np.ndarray, dh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Position and orientation distances of two stacks of poses in columns (4, 3, count)."""
+    step = urdf[3] - dh[3]
+    position = np.sqrt(np.einsum("rn,rn->n", step, step))
+    turn = urdf[:3] - dh[:3]  # |R1 - R2|_F = 2 sqrt(2) sin(angle / 2), as tf.rotation_angle
+    frobenius = np.sqrt(np.einsum("krn,krn->n", turn, turn))
+    orientation = 2.0 * np.arcsin(np.clip(frobenius / (2.0 * np.sqrt(2.0)), 0.0, 1.0))
+    return position, orientation
+
+
 # Configurations per block: big enough to keep numpy's loops long, small enough that the
-# stacks of 4x4 matrices of one block (a few per joint) stay within a few tens of MB.
+# arrays of one block (a few (4, 3, BLOCK) stacks of poses) stay within a few MB.
 BLOCK = 8192
 
 
@@ -172,20 +202,50 @@ def check(
     tolerance_orientation: float | None = None,
 ) -> Report:
     """Compare both forward kinematics at the zero pose and ``samples`` random configurations."""
-    q = configurations(chain, samples, seed)
-    blocks = [errors(chain, model, q[i : i + BLOCK]) for i in range(0, len(q), BLOCK)]
-    position = np.concatenate([b[0] for b in blocks])
-    orientation = np.concatenate([b[1] for b in blocks])
-    return Report(
-        samples=samples,
-        seed=seed,
-        max_position=float(position.max()),
-        mean_position=float(position.mean()),
-        max_orientation=float(orientation.max()),
-        mean_orientation=float(orientation.mean()),
-        tolerance_position=tolerance,
-        tolerance_orientation=tolerance if tolerance_orientation is None else tolerance_orientation,
-    )
+    return check_each([chain], model, samples, seed, tolerance, tolerance_orientation)[0]
+
+
+def check_each(
+    chains,
+    model,
+    samples: int = DEFAULT_SAMPLES,
+    seed: int = 0,
+    tolerance: float = DEFAULT_TOLERANCE,
+    tolerance_orientation: float | None = None,
+) -> list[Report]:
+    """``[check(chain, model, ...) for chain in chains]`` in one pass: the configurations are
+    drawn (from the first chain's ranges), the DH model's poses computed, once.
+
+    The idealisation's distance (the table against the URDF as written) is measured this way
+    beside the verification (against the idealised chain): same joints, same limits, so the
+    same configurations ``check`` would draw for each (a chain whose ranges differ is checked
+    on its own).
+    """
+    chains = list(chains)
+    first = sample_ranges(chains[0])
+    if not all(np.array_equal(sample_ranges(c), first) for c in chains[1:]):
+        return [check(c, model, samples, seed, tolerance, tolerance_orientation) for c in chains]
+    q = configurations(chains[0], samples, seed)
+    dh_plan = kinematics.dh_plan(model)
+    plans = [kinematics.chain_plan(c) for c in chains]
+    blocks = [_errors(chains, model, q[i : i + BLOCK], dh_plan, plans) for i in range(0, len(q), BLOCK)]
+    reports = []
+    for k in range(len(chains)):
+        position = np.concatenate([b[k][0] for b in blocks])
+        orientation = np.concatenate([b[k][1] for b in blocks])
+        reports.append(
+            Report(
+                samples=samples,
+                seed=seed,
+                max_position=float(position.max()),
+                mean_position=float(position.mean()),
+                max_orientation=float(orientation.max()),
+                mean_orientation=float(orientation.mean()),
+                tolerance_position=tolerance,
+                tolerance_orientation=tolerance if tolerance_orientation is None else tolerance_orientation,
+            )
+        )
+    return reports
 
 
 class Checked(Protocol):
