@@ -144,3 +144,14 @@ def test_rotation_angle_is_batched():
     angles = np.array([0.0, 1e-10, 0.5])
     got = tf.rotation_angle(np.eye(4), tf.rotx(angles))
     assert got == pytest.approx(angles, rel=1e-9, abs=0)
+
+
+def test_cross_is_numpys_bit_for_bit():
+    """tf.cross replaces np.cross on single 3-vectors (the solver's and the chain's): the same
+    floats, not merely close ones, so no table changes."""
+    rng = np.random.default_rng(RNG_SEED)
+    for scale in (1e-9, 1.0, 1e6):
+        for _ in range(2000):
+            a, b = rng.normal(size=3) * scale, rng.normal(size=3)
+            assert np.array_equal(tf.cross(a, b), np.cross(a, b))
+    assert np.array_equal(tf.cross([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]), [0.0, 0.0, 1.0])

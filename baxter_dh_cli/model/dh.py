@@ -207,7 +207,7 @@ def _conventional(frames: list[np.ndarray], p1, u1, extract, last_free: bool = F
 def _base_frame0(p1, u1) -> np.ndarray | None:
     """The base link's frame, made exact on axis 1, where axis 1 is (very nearly) its z axis."""
     z = np.array([0.0, 0.0, 1.0])
-    if np.dot(u1, z) <= 0 or np.linalg.norm(np.cross(u1, z)) > BASE_AXIS_TOL:
+    if np.dot(u1, z) <= 0 or np.linalg.norm(tf.cross(u1, z)) > BASE_AXIS_TOL:
         return None
     foot = p1 - np.dot(p1, u1) * u1  # the base origin's foot on axis 1
     if np.linalg.norm(foot) > BASE_AXIS_TOL * max(1.0, float(np.linalg.norm(p1))):
@@ -272,7 +272,7 @@ def _frame(origin: np.ndarray, z: np.ndarray, x: np.ndarray) -> np.ndarray:
     z = _unit(z)
     x = _unit(x - np.dot(x, z) * z)
     f = np.eye(4)
-    f[:3, 0], f[:3, 1], f[:3, 2], f[:3, 3] = x, np.cross(z, x), z, origin
+    f[:3, 0], f[:3, 1], f[:3, 2], f[:3, 3] = x, tf.cross(z, x), z, origin
     return f
 
 
@@ -325,7 +325,7 @@ def _normal_direction(w, n, dist):
 
 def _common_normal(p, u, q, v, ref, x_prev, reach=1.0):
     """(A on L1, B on L2, x) for lines L1 = (p, u), L2 = (q, v); ref is L1's current origin."""
-    s = np.linalg.norm(np.cross(u, v))
+    s = np.linalg.norm(tf.cross(u, v))
     # Where a parallel normal would go: through ref (d = 0 on the row), unless ref lies out
     # on a far normal, beyond the chain's reach of L2's joint: then level with that joint, so
     # the long way back runs along the exact axis and a dropped angle has a short lever.
@@ -343,14 +343,14 @@ def _common_normal(p, u, q, v, ref, x_prev, reach=1.0):
     # Parallel: the normal through start.
     w = (q - start) - np.dot(q - start, v) * v
     dist = np.linalg.norm(w)
-    x = w / dist if dist > COINCIDENT_TOL else _perpendicular(x_prev, v, fallbacks=(np.cross(v, x_prev),))
+    x = w / dist if dist > COINCIDENT_TOL else _perpendicular(x_prev, v, fallbacks=(tf.cross(v, x_prev),))
     return start, start + w, x
 
 
 def _last_standard(p, u, origin_prev, x_prev, tip, reach=1.0):
     """Frame n of standard DH: its z on the tip's z line where DH allows, x ⟂ the last axis."""
     P, X, Z = tip[:3, 3], tip[:3, 0], tip[:3, 2]
-    if np.linalg.norm(np.cross(u, Z)) > PARALLEL_TOL:
+    if np.linalg.norm(tf.cross(u, Z)) > PARALLEL_TOL:
         foot_a, foot_b, w, n = _feet(p, u, P, Z)
         # The tip's z line, unless it meets the last axis's normal farther than the chain's
         # reach from the tip (nearly parallel): then d and the tool would be that long.

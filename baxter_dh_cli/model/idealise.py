@@ -63,7 +63,7 @@ class Rounding:
             return axis
         snapped = np.where(small, 0.0, axis)
         snapped = snapped / np.linalg.norm(snapped)
-        moved = float(np.linalg.norm(np.cross(snapped, axis)))
+        moved = float(np.linalg.norm(tf.cross(snapped, axis)))
         if moved > NOISE:
             self.axes[joint.name] = moved
         return snapped
@@ -89,11 +89,14 @@ def snap_rotation(r: np.ndarray) -> np.ndarray | None:
     for _ in range(6):
         out[pattern] = 0.0
         u, _, vt = np.linalg.svd(out)
-        out = u @ vt
+        step = u @ vt
+        if np.array_equal(step, out):  # a fixed point: the remaining steps would repeat it
+            break
+        out = step
     out[pattern] = 0.0
     out /= np.linalg.norm(out, axis=0)
-    out[np.isclose(out, 1.0, rtol=0, atol=1e-15)] = 1.0
-    out[np.isclose(out, -1.0, rtol=0, atol=1e-15)] = -1.0
+    out[np.abs(out - 1.0) <= 1e-15] = 1.0
+    out[np.abs(out + 1.0) <= 1e-15] = -1.0
     if np.linalg.det(out) < 0 or np.abs(out.T @ out - np.eye(3)).max() > 1e-14:
         return None
     if float(tf.rotation_angle(_as4(r), _as4(out))) > 3 * TOL:

@@ -96,9 +96,9 @@ def _z_to(u) -> np.ndarray:
     """A rotation (4x4) taking z to the unit vector u."""
     u = np.asarray(u, dtype=float)
     helper = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, u)
+    x = tf.cross(helper, u)
     x /= np.linalg.norm(x)
-    y = np.cross(u, x)
+    y = tf.cross(u, x)
     q = np.eye(4)
     q[:3, 0], q[:3, 1], q[:3, 2] = x, y, u
     return q

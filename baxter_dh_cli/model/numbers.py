@@ -26,11 +26,17 @@ def shortest(value: float, bound: float = BOUND) -> float:
     value = float(value)
     if abs(value) <= bound or not math.isfinite(value):
         return 0.0 if math.isfinite(value) else value
-    for digits in range(1, 18):
-        candidate = float(f"{value:.{digits}g}")
-        if abs(candidate - value) <= bound:
-            return candidate
-    return value
+    # The fewest digits that come within the bound, by bisection: rounding to one more digit
+    # is never farther (the shorter decimal is one of its candidates), so "within" is monotone.
+    low, high = 1, 17  # 17 digits always give the value back
+    while low < high:
+        digits = (low + high) // 2
+        if abs(float(f"{value:.{digits}g}") - value) <= bound:
+            high = digits
+        else:
+            low = digits + 1
+    candidate = float(f"{value:.{low}g}")
+    return candidate if abs(candidate - value) <= bound else value
 
 
 def angle(value: float, bound: float = BOUND) -> float:

@@ -16,6 +16,14 @@ def translation(x: float, y: float, z: float) -> np.ndarray:
     return t
 
 
+def cross(a, b) -> np.ndarray:
+    """a × b of two 3-vectors: what np.cross gives bit for bit, without its axis handling
+    (~10x its cost on one pair; the solver and the chain take dozens per conversion)."""
+    a0, a1, a2 = (float(v) for v in a)
+    b0, b1, b2 = (float(v) for v in b)
+    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
+
+
 def rotx(angle) -> np.ndarray:
     """Rx(angle) as 4x4 matrices; shape (..., 4, 4) for array input."""
     c, s = np.cos(angle), np.sin(angle)

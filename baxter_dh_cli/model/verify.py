@@ -14,6 +14,7 @@ import numpy as np
 from baxter_dh_cli import defaults
 from baxter_dh_cli.errors import ConversionError, LimitError, VerificationError
 from baxter_dh_cli.model import kinematics
+from baxter_dh_cli.model import transforms as tf
 
 DEFAULT_SAMPLES = defaults.SAMPLES
 DEFAULT_TOLERANCE = defaults.TOLERANCE  # m and rad
@@ -275,7 +276,7 @@ def nearly_parallel(chain) -> tuple[str, str, float] | None:
     axes = [f[:3, :3] @ j.axis for f, j in zip(frames[:-1], chain.joints, strict=True)]
     best = None
     for i in range(len(axes) - 1):
-        cross = float(np.linalg.norm(np.cross(axes[i], axes[i + 1])))
+        cross = float(np.linalg.norm(tf.cross(axes[i], axes[i + 1])))
         angle = math.atan2(cross, abs(float(np.dot(axes[i], axes[i + 1]))))
         if 0.0 < angle < NEARLY_PARALLEL and (best is None or angle < best[2]):
             best = (chain.joints[i].name, chain.joints[i + 1].name, angle)

@@ -8,6 +8,7 @@ See docs/security.md for what is refused and why.
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 
@@ -355,12 +356,36 @@ def _sound(raw: str, count: int, limit: float | None = None) -> list[float] | No
     return values
 
 
+def _all_sound(raws: list[str], count: int, limit: float | None) -> bool:
+    """``_sound`` of every one of ``raws``, as whole-list operations: split each, check that
+    each has ``count`` values, then parse and bound them all at once (no Python call per
+    attribute: this sweep sees every number of a description)."""
+    parts = list(map(str.split, raws))
+    if not set(map(len, parts)) <= {count}:
+        return False
+    try:
+        values = list(map(float, itertools.chain.from_iterable(parts)))
+    except ValueError:
+        return False
+    if not all(map(math.isfinite, values)):
+        return False
+    return limit is None or not values or max(map(abs, values)) <= limit
+
+
+_COMPILED: list = []  # _NUMBERS' and _MASSES' paths as lxml XPath objects, compiled once
+
+
 def _numbers_sound(root) -> bool:
     """Whether every number the walk checks is sound (and every mass >= 0), in one sweep."""
-    for path, count, limit in _NUMBERS:
-        if any(_sound(raw, count, limit) is None for raw in root.xpath(path)):
+    if not _COMPILED:
+        from lxml import etree
+
+        _COMPILED.extend(etree.XPath(path) for path in (*(n[0] for n in _NUMBERS), _MASSES))
+    for find, (_, count, limit) in zip(_COMPILED[:-1], _NUMBERS, strict=True):
+        if not _all_sound(find(root), count, limit):
             return False
-    return all((m := _sound(raw, 1, MAX_INERTIAL)) is not None and m[0] >= 0 for raw in root.xpath(_MASSES))
+    masses = _COMPILED[-1](root)
+    return _all_sound(masses, 1, MAX_INERTIAL) and (not masses or min(map(float, masses)) >= 0)
 
 
 def _check_links(filename: str, root, read: bool = True) -> dict:
