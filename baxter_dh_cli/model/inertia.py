@@ -45,8 +45,11 @@ class Inertial:
         inertia = np.zeros((3, 3))
         for body in (self, other):
             d = body.r - com
-            inertia += body.I + body.m * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
+            inertia += body.I + body.m * (np.dot(d, d) * _EYE3 - np.outer(d, d))
         return Inertial(m, com, inertia)
+
+
+_EYE3 = np.eye(3)
 
 
 @dataclass(frozen=True)

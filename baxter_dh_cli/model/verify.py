@@ -119,6 +119,9 @@ def available_memory() -> int | None:
         return None
 
 
+SMALL = 16 * 1024 * 1024  # bytes: a need this small is not checked against what is available
+
+
 def require_size(samples: int, width: int) -> None:
     """Refuse, before allocating, a number of configurations whose arrays cannot fit in memory.
 
@@ -126,6 +129,8 @@ def require_size(samples: int, width: int) -> None:
     per-configuration results (compare keeps two poses each): ~(4 n + 40) floats.
     """
     need = (int(samples) + 1) * 8 * (4 * max(width, 1) + 40)
+    if need <= SMALL:  # not worth reading /proc/meminfo for (~15 µs, every verification)
+        return
     have = available_memory()
     if have is not None and need > have:
         raise LimitError(
