@@ -170,6 +170,8 @@ def compare(old: str, new: str, tolerance: float, fmt: str | None = None) -> Com
 
     ``fmt``: the format both are written in (a ``ROUNDED`` one allows for display rounding).
     """
+    if old == new:  # the usual case in CI: the same text, nothing to parse or compare
+        return Comparison(False, [])
     rounded = fmt in ROUNDED
     old_doc, new_doc = _json(old), _json(new)
     if old_doc is not None and new_doc is not None:

@@ -58,8 +58,11 @@ class Record:
     skipped_outputs: dict[str, str] = field(default_factory=dict)  # format -> why it cannot be written
     provenance_changed: dict[str, list[str]] = field(default_factory=dict)  # --check: output -> keys
     # --check: format -> (the other placement, its text): a committed output that equals it
-    # differs only in its frame placement (not in the report)
+    # differs only in its frame placement (not in the report; made by ``other_placement``,
+    # only for a record whose output differs)
     other_placement: dict[str, tuple[str, str]] = field(default_factory=dict)
+    selection: tuple | None = None  # (name, preset, base, tip) the record was converted for
+    searched: str = ""  # the folder searched to find the file ("" for a file named as such)
     warnings: list[str] = field(default_factory=list)  # unknown xacro args, defects off the chain
 
     def as_report(self) -> dict:
@@ -177,7 +180,10 @@ def convert_file(path: str, options: Options, searched: str = "") -> list[Record
     if isinstance(selections, Record):
         selections.file, selections.timings = path, timings
         return [selections]
-    return [_convert_chain(path, source, urdf, selection, options, dict(timings)) for selection in selections]
+    records = [_convert_chain(path, source, urdf, chosen, options, dict(timings)) for chosen in selections]
+    for record in records:
+        record.searched = searched
+    return records
 
 
 def _macro_file(path: str, error: Exception) -> bool:
@@ -212,7 +218,7 @@ def _convert_chain(path, source, urdf, selection, options: Options, timings) -> 
     from baxter_dh_cli.export.to_json import dynamics_verification, verification
 
     name, preset, base, tip = selection
-    record = Record(path, chain=name, timings=timings)
+    record = Record(path, chain=name, timings=timings, selection=selection)
     try:
         conv = api.convert_chain(source, urdf, base, tip, options.request, chain_name=preset, timings=timings)
         record.base_link, record.tip_link = conv.chain.base_link, conv.chain.tip_link
@@ -236,8 +242,6 @@ def _convert_chain(path, source, urdf, selection, options: Options, timings) -> 
                 record.skipped_outputs[fmt] = str(e)
                 continue
             record.outputs[fmt] = target
-        if options.check and record.outputs:
-            _other_placement(record, source, urdf, selection, options)
         timings["render"] = time.perf_counter() - t
         if not record.outputs:
             record.status = "skipped"
@@ -257,9 +261,30 @@ def _convert_chain(path, source, urdf, selection, options: Options, timings) -> 
     return record
 
 
+def other_placement(record: Record, options: Options) -> dict[str, tuple[str, str]]:
+    """--check, where a committed output differs: each output as the other frame placement
+    writes it, format -> (placement, text) (unverified: it is only compared with what is
+    committed, to say "placement changed" instead of a diff).
+
+    Made on demand, from the file read and parsed again, so that a check whose outputs are
+    unchanged costs no more than the batch that wrote them; {} where it cannot be made.
+    """
+    if record.other_placement or record.selection is None:
+        return record.other_placement
+    try:
+        if record.searched:
+            check_found_input(record.file, record.searched, options.sandbox)
+        r = options.request
+        source = load_mod.load(record.file, dict(r.args or {}), r.package_paths, sandbox=options.sandbox)
+        urdf = load_mod.parse(source.urdf, source.label)
+    except ConversionError:  # (the file changed since): no hint, the diff is shown
+        return {}
+    _other_placement(record, source, urdf, record.selection, options)
+    return record.other_placement
+
+
 def _other_placement(record: Record, source, urdf, selection, options: Options) -> None:
-    """--check: each output as the other frame placement writes it (unverified: it is only
-    compared with what is committed, to say "placement changed" instead of a diff)."""
+    """Each of the record's outputs in the other frame placement, into ``record.other_placement``."""
     from baxter_dh_cli.model import dh
 
     name, preset, base, tip = selection

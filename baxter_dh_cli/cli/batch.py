@@ -38,7 +38,7 @@ def run_batch(inputs, out_dir, options, report_path, jobs, check, quiet, err) ->
     records = _run(items, options, jobs, err)
     written: dict[str, str] = {}
     for record in records:
-        _settle(record, folder, written, check, options.request.tolerance, err)
+        _settle(record, folder, written, check, options, err)
     for line in dict.fromkeys(w for r in records for w in r.warnings):  # even with -q, as convert says them
         _line(err, f"warning: {line}")
     if not quiet:
@@ -83,7 +83,7 @@ def _run(items, options, jobs, err) -> list[batch.Record]:
     return [r for i in range(len(items)) for r in results[i]]
 
 
-def _settle(record, folder: Path, written: dict[str, str], check: bool, tolerance: float, err) -> None:
+def _settle(record, folder: Path, written: dict[str, str], check: bool, options, err) -> None:
     """Write (or compare) one record's outputs; the record's status says what happened.
 
     Every path is checked to lie inside ``folder`` before it is opened; a problem with one
@@ -107,7 +107,7 @@ def _settle(record, folder: Path, written: dict[str, str], check: bool, toleranc
         text = record.texts[fmt]
         try:
             if check:
-                _check_one(record, folder, name, fmt, text, tolerance, err)
+                _check_one(record, folder, name, fmt, text, options, err)
                 continue
             output.write_atomic(outdir.inside(folder, name), text)
         except (ConversionError, OSError) as e:
@@ -118,8 +118,9 @@ def _settle(record, folder: Path, written: dict[str, str], check: bool, toleranc
         record.status = "unchanged"
 
 
-def _check_one(record, folder: Path, name: str, fmt: str, text: str, tolerance: float, err) -> None:
+def _check_one(record, folder: Path, name: str, fmt: str, text: str, options, err) -> None:
     """Compare one committed output with the regenerated text (``--check``)."""
+    tolerance = options.request.tolerance
     target = folder / name
     try:
         committed = outdir.read_committed(folder, name)
@@ -140,7 +141,7 @@ def _check_one(record, folder: Path, name: str, fmt: str, text: str, tolerance: 
     if found.differs:
         record.status = "differs"
         record.error = f"{target} differs from what {record.file} gives"
-        other, other_text = record.other_placement.get(fmt, (None, None))
+        other, other_text = batch.other_placement(record, options).get(fmt, (None, None))
         if other_text is not None and not drift.compare(committed, other_text, tolerance, fmt).differs:
             # the same model in the other frames: one line, not a wall of number diffs
             now = "conventional" if other == "joint" else "joint"
