@@ -16,12 +16,14 @@ import argparse
 import json
 import os
 import platform
+import resource
 import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from _bytecode import compile_package
@@ -35,7 +37,20 @@ _RSS = (
 )
 
 
+# "wall": elapsed time, what a user waits (the default, and what the targets mean on a quiet
+# machine); "cpu": the process's user + system time, children included (steadier where other
+# work shares the cores; it leaves out what the tool waits on, so use it to compare, not to
+# publish).
+CLOCK = {"mode": "wall"}
+
+
 def wall(cmd: list[str], cwd=None) -> float:
+    """The command's time, by CLOCK: elapsed or CPU seconds."""
+    if CLOCK["mode"] == "cpu":
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True, cwd=cwd)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     start = time.perf_counter()
     subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True, cwd=cwd)
     return time.perf_counter() - start
@@ -85,13 +100,97 @@ q = verify.configurations(the_chain, int(sys.argv[1]), 0)
 idx = [model.joints[model.getJointId(j.name)].idx_q for j in the_chain.joints]
 cfgs = np.tile(pin.neutral(model), (len(q), 1))
 cfgs[:, idx] = q
-start = time.perf_counter()
+clock = time.process_time if sys.argv[2:] == ["cpu"] else time.perf_counter
+start = clock()
 for cfg in cfgs:
     pin.forwardKinematics(model, data, cfg)
-print(time.perf_counter() - start)
+print(clock() - start)
 """
 
 
+@dataclass(frozen=True)
+class Target:
+    """What one figure must stay within: a ratio of two measurements (unit "") or seconds."""
+
+    label: str
+    limit: float
+    unit: str = ""  # "" for a ratio, "s" for seconds
+
+    def shown(self) -> str:
+        return f"<= {self.limit:g}{' ' + self.unit if self.unit else ''}"
+
+
+# Every figure the benchmark prints, beside its target; docs/performance.md's table lists the
+# same keys and targets (tests/test_performance_page.py). A new job adds its targets here and a
+# function to BENCHMARKS below (``@job``): a few lines, as bench_check shows.
+TARGETS = {
+    "convert": Target("convert (bundled Baxter, JSON, 1000 samples) / import of dependencies", 1.15),
+    "help": Target("baxter-dh --help / import typer", 1.5),
+    "version": Target("baxter-dh --version / import typer", 1.5),
+    "batch": Target("50 Baxter URDFs in one --out-dir call / one file", 1.6),
+    "check": Target("--check of the 50-file folder / the batch that wrote it", 1.0),
+    "verify": Target("verification of 100,000 configurations / pinocchio forwardKinematics loop", 0.5),
+    "memory": Target("peak memory, 100,000 samples / 10 samples", 2.0),
+}
+
+BENCHMARKS: dict = {}
+
+
+def job(name: str):
+    """Register a benchmark: a function of the rounds that returns [(target key, figure, detail)]."""
+
+    def register(fn):
+        BENCHMARKS[name] = fn
+        return fn
+
+    return register
+
+
+class Folders:
+    """Inputs shared by the jobs of one run, made once: e.g. the 50-file folder that the batch,
+    --check and (after the merge) convert --config jobs all convert."""
+
+    def __init__(self):
+        self._tmp = tempfile.TemporaryDirectory(prefix="baxter-dh-bench-")
+        self.root = Path(self._tmp.name)
+        self._made: dict[str, Path] = {}
+
+    def baxters(self, count: int) -> Path:
+        """A folder of ``count`` plain-URDF copies of the bundled Baxter."""
+        key = f"baxters-{count}"
+        if key not in self._made:
+            folder = self.root / key
+            folder.mkdir()
+            baxter_urdf(folder, count)
+            self._made[key] = folder
+        return self._made[key]
+
+    def empty(self, name: str) -> Path:
+        """A new empty folder (an --out-dir)."""
+        folder = self.root / name
+        shutil.rmtree(folder, ignore_errors=True)
+        folder.mkdir()
+        return folder
+
+    def cleanup(self) -> None:
+        self._tmp.cleanup()
+
+
+FOLDERS: Folders | None = None
+
+
+def folders() -> Folders:
+    global FOLDERS
+    if FOLDERS is None:
+        FOLDERS = Folders()
+    return FOLDERS
+
+
+def batch_command(folder: Path, out: Path, *extra: str) -> list[str]:
+    return TOOL + ["convert", str(folder), "--out-dir", str(out), "-q", *extra]
+
+
+@job("convert")
 def bench_convert(rounds: int) -> list[tuple]:
     t = alternate(
         {
@@ -100,16 +199,10 @@ def bench_convert(rounds: int) -> list[tuple]:
         },
         rounds,
     )
-    return [
-        (
-            "convert (bundled Baxter, JSON, 1000 samples) / import of dependencies",
-            t["convert"] / t["imports"],
-            1.15,
-            t,
-        )
-    ]
+    return [("convert", t["convert"] / t["imports"], t)]
 
 
+@job("help")
 def bench_help(rounds: int) -> list[tuple]:
     t = alternate(
         {
@@ -119,30 +212,41 @@ def bench_help(rounds: int) -> list[tuple]:
         },
         rounds,
     )
-    return [
-        ("baxter-dh --help / import typer", t["help"] / t["typer"], 1.5, t),
-        ("baxter-dh --version / import typer", t["version"] / t["typer"], 1.5, t),
-    ]
+    return [("help", t["help"] / t["typer"], t), ("version", t["version"] / t["typer"], t)]
 
 
+@job("batch")
 def bench_batch(rounds: int) -> list[tuple]:
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
-        many, one, out_many, out_one = tmp / "many", tmp / "one", tmp / "out_many", tmp / "out_one"
-        for folder in (many, one, out_many, out_one):
-            folder.mkdir()
-        baxter_urdf(many, 50)
-        shutil.copy(many / "baxter_00.urdf", one / "baxter.urdf")
-        t = alternate(
-            {
-                "50 files": TOOL + ["convert", str(many), "--out-dir", str(out_many), "-q"],
-                "1 file": TOOL + ["convert", str(one), "--out-dir", str(out_one), "-q"],
-            },
-            rounds,
-        )
-    return [("50 Baxter URDFs in one --out-dir call / one file", t["50 files"] / t["1 file"], 2.0, t)]
+    f = folders()
+    many, one = f.baxters(50), f.baxters(1)
+    t = alternate(
+        {
+            "50 files": batch_command(many, f.empty("out_many")),
+            "1 file": batch_command(one, f.empty("out_one")),
+        },
+        rounds,
+    )
+    # What each file costs once the process has started (the issue's "≤ 8 ms a file").
+    t["per file after start-up (ms)"] = (t["50 files"] - t["1 file"]) / 49 * 1e3
+    return [("batch", t["50 files"] / t["1 file"], t)]
 
 
+@job("check")
+def bench_check(rounds: int) -> list[tuple]:
+    f = folders()
+    many, out = f.baxters(50), f.empty("out_checked")
+    subprocess.run(batch_command(many, out), check=True, stdout=subprocess.DEVNULL)
+    t = alternate(
+        {
+            "--check (50 files)": batch_command(many, out, "--check"),
+            "write (50 files)": batch_command(many, f.empty("out_written")),
+        },
+        rounds,
+    )
+    return [("check", t["--check (50 files)"] / t["write (50 files)"], t)]
+
+
+@job("verify")
 def bench_verify(rounds: int) -> list[tuple]:
     t = alternate(
         {
@@ -153,7 +257,8 @@ def bench_verify(rounds: int) -> list[tuple]:
     )
     loops = []
     for _ in range(rounds):
-        out = subprocess.run([PY, "-c", PINOCCHIO_LOOP, "100000"], capture_output=True, text=True, check=True)
+        loop = [PY, "-c", PINOCCHIO_LOOP, "100000", CLOCK["mode"]]
+        out = subprocess.run(loop, capture_output=True, text=True, check=True)
         loops.append(float(out.stdout.strip()))
     pin_loop = statistics.median(loops)
     t["pinocchio loop"] = pin_loop
@@ -165,18 +270,7 @@ def bench_verify(rounds: int) -> list[tuple]:
         peak_rss_kb(TOOL + ["convert", "-f", "json", "-q", "--samples", "10"]) for _ in range(3)
     )
     mem = {"100000 samples (KB)": rss_big, "10 samples (KB)": rss_small}
-    return [
-        (
-            "verification of 100,000 configurations / pinocchio forwardKinematics loop",
-            ours / pin_loop,
-            1.0,
-            t,
-        ),
-        ("peak memory, 100,000 samples / 10 samples", rss_big / rss_small, 2.0, mem),
-    ]
-
-
-BENCHMARKS = {"convert": bench_convert, "help": bench_help, "batch": bench_batch, "verify": bench_verify}
+    return [("verify", ours / pin_loop, t), ("memory", rss_big / rss_small, mem)]
 
 
 def machine() -> str:
@@ -199,25 +293,70 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--report-only", action="store_true", help="exit 0 on a missed target (non-zero: a crash)"
     )
+    parser.add_argument(
+        "--cpu",
+        action="store_true",
+        help="time CPU (user + system) instead of wall-clock: for a busy machine",
+    )
     args = parser.parse_args(argv)
     rounds = max(5, args.rounds)
+    CLOCK["mode"] = "cpu" if args.cpu else "wall"
     package = compile_package()
-    print(f"machine: {machine()}; {rounds} rounds, medians; measuring {package} (bytecode compiled)")
+    clock = "CPU time" if args.cpu else "wall-clock"
+    print(
+        f"machine: {machine()}; {rounds} rounds, medians of {clock}; measuring {package} (bytecode compiled)"
+    )
     results, missed = [], 0
-    for name in args.only or list(BENCHMARKS):
-        for label, ratio, target, detail in BENCHMARKS[name](rounds):
-            ok = ratio <= target
-            missed += not ok
-            shown = ", ".join(
-                f"{k} {v:.3f}" if isinstance(v, float) else f"{k} {v}" for k, v in detail.items()
-            )
-            print(f"{'ok  ' if ok else 'MISS'} {ratio:6.3f} (target <= {target})  {label}  [{shown}]")
-            results.append({"benchmark": label, "ratio": ratio, "target": target, "ok": ok, "detail": detail})
+    try:
+        for name in args.only or list(BENCHMARKS):
+            for key, ratio, detail in BENCHMARKS[name](rounds):
+                target = TARGETS[key]
+                ok = ratio <= target.limit  # every figure has its target: a miss exits 1
+                missed += not ok
+                shown = ", ".join(
+                    f"{k} {v:.3f}" if isinstance(v, float) else f"{k} {v}" for k, v in detail.items()
+                )
+                verdict = "ok  " if ok else "MISS"
+                print(f"{verdict} {ratio:6.3f} (target {target.shown()})  {target.label}  [{shown}]")
+                results.append(
+                    {
+                        "key": key,
+                        "benchmark": target.label,
+                        "ratio": ratio,
+                        "target": target.limit,
+                        "unit": target.unit,
+                        "ok": ok,
+                        "detail": detail,
+                    }
+                )
+    finally:
+        if FOLDERS is not None:
+            FOLDERS.cleanup()
     if args.json:
         Path(args.json).write_text(
-            json.dumps({"machine": machine(), "rounds": rounds, "results": results}, indent=2)
+            json.dumps(
+                {"machine": machine(), "rounds": rounds, "commit": commit(), "results": results}, indent=2
+            )
         )
+    if missed:
+        print(f"{missed} target(s) missed" + (" (--report-only: exit 0)" if args.report_only else ""))
+    print(f"measured {commit()} on {time.strftime('%Y-%m-%d')}: docs/performance.md quotes the runs by both")
     return 1 if missed and not args.report_only else 0
+
+
+def commit() -> str:
+    """The measured checkout's commit (short hash, "+changes" if the tree differs from it)."""
+    here = Path(__file__).resolve().parents[1]
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=here, capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=here, capture_output=True, text=True
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown commit"
+    return head + ("+changes" if dirty else "")
 
 
 if __name__ == "__main__":
