@@ -48,10 +48,20 @@ s = t(); source = load.load(); marks["read + xacro expansion"] = t() - s
 s = t(); urdf = load.parse(source.urdf, source.label); marks["URDF check + yourdfpy parse"] = t() - s
 s = t()
 name, base, tip = api.select_chain(urdf)
-chain = chain_mod.extract(urdf, base, tip)
-model = dh.solve(chain, "standard")
+# As convert does it: rounded angles made exact (the chain solved), the table as written
+written, chain, rounding = api.solve_chain(urdf, base, tip)
+from baxter_dh_cli.model import numbers
+model = numbers.written(dh.solve(chain, "standard"))
 marks["chain + DH solve"] = t() - s
-s = t(); report = verify.check(chain, model, samples=1000); marks["verification (1000 + 1)"] = t() - s
+s = t()
+if rounding is None:
+    report = verify.check(chain, model, samples=1000)
+elif hasattr(verify, "check_each"):  # the distance from the URDF as written in the same pass
+    report = verify.check_each([chain, written], model, samples=1000)[0]
+else:  # (an older tree: a second pass for the distance)
+    verify.check(written, model, samples=1000)
+    report = verify.check(chain, model, samples=1000)
+marks["verification (1000 + 1)"] = t() - s
 s = t(); dyn = api.dynamics_of(urdf, chain, model); marks["mass properties"] = t() - s
 conv = api.Conversion(source, chain, name, model, report, dyn)
 s = t(); text = export.render(conv, "json"); marks["render JSON"] = t() - s
