@@ -70,7 +70,7 @@ def _run_plan(plan, folder: Path, report_path, report_format, jobs, check, quiet
             return 1
     written: dict[str, tuple[str, str]] = {}  # output name's key -> (name, whose output)
     for record, options in results:
-        _settle(record, folder, written, check, options.request.tolerance, err)
+        _settle(record, folder, written, check, options, err)
     for line in dict.fromkeys(w for r in records for w in r.warnings):  # even with -q, as convert says them
         _line(err, f"warning: {line}")
     if not quiet:  # rounded angles made exact: once per file, as a single convert says it
@@ -148,9 +148,7 @@ def _run(plan, jobs, err) -> list[tuple[batch.Record, batch.Options]]:
     return [(r, plan[i][2]) for i in range(len(plan)) for r in results[i]]
 
 
-def _settle(
-    record, folder: Path, written: dict[str, tuple[str, str]], check: bool, tolerance: float, err
-) -> None:
+def _settle(record, folder: Path, written: dict[str, tuple[str, str]], check: bool, options, err) -> None:
     """Write (or compare) one record's outputs; the record's status says what happened.
 
     Every path is checked to lie inside ``folder`` before it is opened; a problem with one
@@ -177,7 +175,7 @@ def _settle(
         text = record.texts[fmt]
         try:
             if check:
-                _check_one(record, folder, name, fmt, text, tolerance, err)
+                _check_one(record, folder, name, fmt, text, options, err)
                 continue
             output.write_atomic(outdir.inside(folder, name), text)
         except (ConversionError, OSError) as e:
@@ -188,8 +186,9 @@ def _settle(
         record.status = "unchanged"
 
 
-def _check_one(record, folder: Path, name: str, fmt: str, text: str, tolerance: float, err) -> None:
+def _check_one(record, folder: Path, name: str, fmt: str, text: str, options, err) -> None:
     """Compare one committed output with the regenerated text (``--check``)."""
+    tolerance = options.request.tolerance
     target = folder / name
     try:
         committed = outdir.read_committed(folder, name)
@@ -209,7 +208,7 @@ def _check_one(record, folder: Path, name: str, fmt: str, text: str, tolerance: 
             _line(err, f"{target}: provenance changed ({keys}); not a difference")
     if found.differs:
         _differs(record, target)
-        other, other_text = record.other_placement.get(fmt, (None, None))
+        other, other_text = batch.other_placement(record, options).get(fmt, (None, None))
         if other_text is not None and not drift.compare(committed, other_text, tolerance, fmt).differs:
             # the same model in the other frames: one line, not a wall of number diffs
             now = "conventional" if other == "joint" else "joint"
