@@ -283,13 +283,16 @@ def convert_given_chain(
     *,
     chain_name: str | None = None,
     calibration: dict | None = None,
+    near: chain_mod.Chain | None = None,
     **fields: Any,
 ) -> Conversion:
     """Solve and verify a chain made elsewhere (a calibrated one), exactly as given: no
-    rounded angle is idealised (its numbers are fitted, not written by a person)."""
+    rounded angle is idealised (its numbers are fitted, not written by a person). ``near``: the
+    chain it was made from (the nominal one), whose table's frame directions it keeps."""
     r = request_of(request, **fields)
     with naming(source.label):
-        model = numbers.written(dh.solve(the_chain, r.convention, r.placement))
+        reference = None if near is None else dh.solve(near, r.convention, r.placement)
+        model = numbers.written(dh.solve(the_chain, r.convention, r.placement, near=reference))
         _refuse_far(model)
     report = None
     if r.verify_model:

@@ -60,6 +60,7 @@ def test_poses_held_out_at_the_noise_level(case, tmp_path):
     assert cal["after"]["rms_mm"] < NOISE_MM and cal["after"]["outliers"] == []
     assert 1 <= cal["condition"] < 100
     assert all(p["std"] > 0 for p in cal["parameters"])
+    _reads_as_the_nominal_table(doc, case)
     # The corrected URDF in yourdfpy, with the measurement frame and the marker: the same poses.
     poses = _urdf_poses(urdf_out, cal, sim, case)
     assert errors(poses, _predict(out, sim.readings[FIT:]))[0] < 1e-6  # the table, to a nm
@@ -79,6 +80,27 @@ def test_poses_held_out_at_the_noise_level(case, tmp_path):
     assert cmp.exit_code == 0, cmp.stderr
     found = json.loads(cmp.stdout)
     assert found["mean_position_mm"] < WITHIN * NOISE_MM and found["samples"] == 40
+
+
+def _reads_as_the_nominal_table(doc, case):
+    """The calibrated rows are the nominal table's plus corrections: the same frame directions
+    (no x axis turned by 180 degrees, so no offset moved by pi, no a or alpha of the other sign).
+    Between parallel axes (UR's shoulder, elbow and wrist 1) the common normal of the calibrated
+    axes lies where it lies, so there only the directions are compared."""
+    r = runner.invoke(app, ["convert", *case.argv, "--exact", "-f", "json"])
+    assert r.exit_code == 0, r.stderr
+    nominal = json.loads(r.stdout)["joints"]
+
+    def turned(x, y):
+        return abs(np.remainder(x - y + np.pi, 2 * np.pi) - np.pi)
+
+    ill = {i for pair in doc["conditioning"] for i in pair["rows"]}  # nearly parallel: said so
+    for i, (row, nom) in enumerate(zip(doc["joints"], nominal, strict=True), start=1):
+        assert turned(row["alpha"], nom["alpha"]) < 0.02, (row["name"], row["alpha"], nom["alpha"])
+        for key in ("theta", "offset"):
+            assert turned(row[key], nom[key]) < np.pi / 2, (row["name"], key, row[key], nom[key])
+        if abs(nom["a"]) > 0.01 and i not in ill:
+            assert abs(row["a"] - nom["a"]) < 0.005, (row["name"], row["a"], nom["a"])
 
 
 def test_points_held_out_at_the_noise_level(case, tmp_path):

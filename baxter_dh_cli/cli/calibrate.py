@@ -219,7 +219,9 @@ def _run(
     options = identify.Options(measurement_frame=known_frame, marker=known_marker, **fit)
     result = identify.calibrate(nominal, log, options)
     block = report.block(result)
-    conv = api.convert_given_chain(source, urdf, result.chain, r, chain_name=name, calibration=block)
+    conv = api.convert_given_chain(
+        source, urdf, result.chain, r, chain_name=name, calibration=block, near=nominal
+    )
     err = Stderr()
     for line in conv.warnings:
         err.line(f"warning: {line}")

@@ -106,11 +106,19 @@ class DHModel:
         return tuple(r.joint for r in self.rows)
 
 
-def solve(chain: Chain, convention: str = "standard", placement: str = "conventional") -> DHModel:
+def solve(
+    chain: Chain,
+    convention: str = "standard",
+    placement: str = "conventional",
+    near: DHModel | None = None,
+) -> DHModel:
     """Solve the DH table of a chain in the standard (Denavit-Hartenberg) or modified (Craig) form.
 
     ``placement``: "conventional" (the default: a manufacturer's frames, docs/solver.md) or
     "joint" (frame 0 at joint 1's URDF frame, a >= 0: the tables of earlier versions).
+    ``near``: a table of the same chain whose frame directions the conventional placement keeps
+    (the x axes whose thetas lie nearest to its thetas, not the smallest offsets): a calibrated
+    chain's table then reads as its nominal table plus small corrections.
     """
     if convention not in CONVENTIONS:
         raise DHError(f"unknown convention '{convention}'; use one of {', '.join(CONVENTIONS)}")
@@ -155,7 +163,8 @@ def solve(chain: Chain, convention: str = "standard", placement: str = "conventi
         extract = _extract_modified
     if placement == "conventional":
         lines = [(points[0], axes[0]), (points[-1], axes[-1])]
-        dh_frames = _conventional_frames(chain, frames, [frame0, *inner], last_for, lines, extract)
+        ref = None if near is None else [r.offset if r.type == "revolute" else r.theta for r in near.rows]
+        dh_frames = _conventional_frames(chain, frames, [frame0, *inner], last_for, lines, extract, ref)
     else:
         dh_frames = [frame0, *inner, last_for(tip)]
 
@@ -187,7 +196,7 @@ def solve(chain: Chain, convention: str = "standard", placement: str = "conventi
 _FLIP = tf.rotz(math.pi)  # x, y -> -x, -y: the other direction of a frame's x on the same z
 
 
-def _conventional_frames(chain: Chain, frames, head, last_for, lines, extract) -> list[np.ndarray]:
+def _conventional_frames(chain: Chain, frames, head, last_for, lines, extract, ref=None) -> list[np.ndarray]:
     """Frames 0 .. n of a manufacturer's table (docs/solver.md, "The last frame").
 
     Frame n is one of the links rigidly attached to the last joint's child where DH can put it
@@ -205,7 +214,7 @@ def _conventional_frames(chain: Chain, frames, head, last_for, lines, extract) -
     (p1, u1), axis_n = lines[0], lines[-1]
     options = _frame0_options(head, p1, u1, bases)
     inner = [[_theta(extract, o[i], o[i + 1]) for i in range(len(o) - 1)] for o in options]
-    free, least = _conventional(options, None, deepest[:3, 3], extract, axis_n, inner)
+    free, least = _conventional(options, None, deepest[:3, 3], extract, axis_n, inner, ref)
     found = []
     for name, depth, pose in poses:
         last = last_for(pose)
@@ -214,7 +223,7 @@ def _conventional_frames(chain: Chain, frames, head, last_for, lines, extract) -
             last = last @ _FLIP
             if not np.allclose(tf.inverse(last) @ pose, np.eye(4), atol=1e-9):
                 continue  # no DH frame n sits on this link
-        placed, cost = _conventional(options, last, None, extract, inner=inner)
+        placed, cost = _conventional(options, last, None, extract, inner=inner, ref=ref)
         if cost <= least + 1e-12:
             found.append((-depth, name, placed))
     return min(found, key=lambda f: f[:2])[2] if found else free
@@ -242,7 +251,9 @@ def _frame0_options(head: list[np.ndarray], p1, u1, bases) -> list[list[np.ndarr
     return options
 
 
-def _conventional(options, last, level, extract, axis_n=None, inner=None) -> tuple[list[np.ndarray], float]:
+def _conventional(
+    options, last, level, extract, axis_n=None, inner=None, ref=None
+) -> tuple[list[np.ndarray], float]:
     """Frames 0 .. n with the least offsets, and that sum, for frames 0 .. n-1 as ``options``
     (``_frame0_options``) and frame n ``last`` (None: free, level with ``level``).
 
@@ -250,11 +261,12 @@ def _conventional(options, last, level, extract, axis_n=None, inner=None) -> tup
     joint offsets smallest, a and alpha taking the sign. Flipping x_k adds pi to the offsets of
     rows k and k+1 only, so the smallest sum of |offset| is found exactly by a two-state walk
     along the chain (no search). Of equal sums the first option is taken. ``inner``: per option,
-    the thetas of rows 1 .. n-1 (they do not depend on frame n).
+    the thetas of rows 1 .. n-1 (they do not depend on frame n). ``ref``: the thetas to stay
+    near (``solve``'s ``near``), in place of 0.
     """
     inner = inner or [None] * len(options)
     results = [
-        _least_offsets(option, last, level, extract, axis_n, rows)
+        _least_offsets(option, last, level, extract, axis_n, rows, ref)
         for option, rows in zip(options, inner, strict=True)
     ]
     least = min(cost for _, cost in results)
@@ -281,7 +293,7 @@ def _theta(extract, a: np.ndarray, b: np.ndarray) -> float:
 
 
 def _least_offsets(
-    frames: list[np.ndarray], last, level, extract, axis_n=None, inner=None
+    frames: list[np.ndarray], last, level, extract, axis_n=None, inner=None, ref=None
 ) -> tuple[list[np.ndarray], float]:
     """Frames 0 .. n-1 (inner ones flipped, x -> -x) and frame n that minimise the sum of |theta|
     over the rows; ties keep x.
@@ -298,7 +310,7 @@ def _least_offsets(
     def cost(i: int, changed: bool) -> float:
         if i >= len(theta):
             return 0.0  # row n with a free frame n: no offset
-        t = theta[i] + (math.pi if changed else 0.0)
+        t = theta[i] + (math.pi if changed else 0.0) - (ref[i] if ref is not None else 0.0)
         return abs(math.remainder(t, 2 * math.pi))
 
     # state = whether frame k is flipped; frame 0 keeps its x, and so does a kept frame n.
