@@ -83,9 +83,9 @@ def test_the_project_metadata_is_filled_in(wheel):
     meta = _metadata(wheel)
     assert meta["Name"] == "baxter-dh-cli" and meta["Summary"]
     assert meta["Requires-Python"] == ">=3.10"
-    urls = dict(u.split(", ", 1) for u in meta.get_all("Project-URL"))
-    assert {"Homepage", "Documentation", "Source", "Issues"} <= set(urls)
-    assert all(u.startswith("https://") for u in urls.values())
+    # No Project-URL until the project has a public address (pyproject.toml says why); any
+    # there is must be one a browser opens.
+    assert all(u.split(", ", 1)[1].startswith("https://") for u in meta.get_all("Project-URL") or [])
     classifiers = meta.get_all("Classifier")
     assert "License :: OSI Approved :: MIT License" in classifiers
     assert "Programming Language :: Python :: 3.10" in classifiers

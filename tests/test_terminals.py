@@ -54,7 +54,7 @@ def test_the_notice_wraps_at_words_in_80_columns(tmp_path):
     lines = [line.rstrip() for line in shown.splitlines()]
     assert all(len(line) <= 80 for line in lines)
     start = next(i for i, line in enumerate(lines) if line.startswith("rounded angles idealised"))
-    said = " ".join(lines[start : start + 3])
+    said = " ".join(lines[start : start + 1 + len(notice) // 60])  # every line the notice can take
     assert said.startswith(notice), said  # no word cut: the lines join back with spaces
 
 

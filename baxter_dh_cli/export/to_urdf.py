@@ -35,6 +35,7 @@ from baxter_dh_cli.export.escape import xml_attribute, xml_comment, xml_unrepres
 from baxter_dh_cli.model import transforms as tf
 
 BASE_JOINT, FRAME_0, TOOL_JOINT = "dh_base", "dh_frame_0", "dh_tool"
+FRAME_N_JOINT = "dh_frame_n"  # the last row's part after its motion: to DH frame n, a link of its own
 DEFAULT_BASE_LINK, DEFAULT_TIP_LINK, DEFAULT_ROBOT = "base_link", "tip_link", "dh_robot"
 MASS_TOLERANCE = 1e-9  # kg, m, kg m^2: the inertials read back against the table's
 
@@ -69,8 +70,10 @@ class Names:
     base_link: str
     frame_0: str
     links: tuple[str, ...]
+    frame_n: str
     tip_link: str
     base_joint: str
+    frame_n_joint: str
     tool_joint: str
 
 
@@ -98,13 +101,16 @@ def names(model, robot: str | None = None, prefix: str = "") -> Names:
     tip = unique(prefix + (model.tip_link or DEFAULT_TIP_LINK), taken_links)
     frame_0 = unique(prefix + FRAME_0, taken_links)
     links = tuple(unique(f"{prefix}{j}_link", taken_links) for j in joints)
+    frame_n = unique(f"{prefix}dh_frame_{len(joints)}", taken_links)
     return Names(
         robot=robot or model.robot or DEFAULT_ROBOT,
         base_link=base,
         frame_0=frame_0,
         links=links,
+        frame_n=frame_n,
         tip_link=tip,
         base_joint=unique(BASE_JOINT, taken_joints),
+        frame_n_joint=unique(FRAME_N_JOINT, taken_joints),
         tool_joint=unique(TOOL_JOINT, taken_joints),
     )
 
@@ -145,16 +151,17 @@ def _split(row, convention: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def row_origins(model) -> tuple[list[np.ndarray], np.ndarray]:
-    """(joint i's origin for each row, the tool joint's origin) as 4x4 matrices: joint i's
-    origin is the previous row's part after its motion, then this row's part before it, so
-    each joint's frame is where the DH frame on its axis is (and the table comes back as it
-    was when the URDF is converted again)."""
+    """(joint i's origin for each row, the last row's part after its motion) as 4x4 matrices:
+    joint i's origin is the previous row's part after its motion, then this row's part before
+    it, so each joint's frame is where the DH frame on its axis is; the last part leads to DH
+    frame n, a link of its own before the tool, so that converting the URDF again finds frame n
+    there and gives the table back as it was."""
     origins, after = [], np.eye(4)
     for row in model.rows:
         before, next_after = _split(row, model.convention)
         origins.append(after @ before)
         after = next_after
-    return origins, after @ np.asarray(model.tool, dtype=float)
+    return origins, after
 
 
 def rpy_of(t: np.ndarray) -> tuple[float, float, float]:
@@ -261,7 +268,7 @@ def render(
     inertia.Inertial in DH frame i, or None)."""
     n = names(model, robot, prefix)
     _check_names(model, n)
-    origins, tool = row_origins(model)
+    origins, to_frame_n = row_origins(model)
     provenance = [
         f"generator: baxter-dh {__version__}",
         f"source: {source or '(a DH table)'}",
@@ -300,8 +307,10 @@ def render(
             )
         lines.append("  </joint>")
         parent = n.links[i]
+    lines += _link(n.frame_n)
+    lines += _fixed(n.frame_n_joint, parent, n.frame_n, to_frame_n)
     lines += _link(n.tip_link)
-    lines += _fixed(n.tool_joint, parent, n.tip_link, tool)
+    lines += _fixed(n.tool_joint, n.frame_n, n.tip_link, np.asarray(model.tool, dtype=float))
     lines.append("</robot>")
     return "\n".join(lines) + "\n"
 
