@@ -75,14 +75,18 @@ class Pool:
     """Up to ``jobs`` workers running ``fn`` for ``tasks`` tasks; a context manager: its exit
     ends every worker, whatever ended the batch.
 
-    ``note(text)`` says when fewer workers than asked for could be started.
+    ``note(text)`` says when fewer workers than asked for could be started. ``prepare()``, if
+    given, runs here before the workers are forked (only when there are workers): what it
+    imports, every worker has without importing it again.
     """
 
-    def __init__(self, fn, jobs: int, tasks: int, note=None):
-        self.fn, self.n, self.note = fn, worker_count(jobs, tasks), note
+    def __init__(self, fn, jobs: int, tasks: int, note=None, prepare=None):
+        self.fn, self.n, self.note, self.prepare = fn, worker_count(jobs, tasks), note, prepare
         self.workers: list[_Worker] = []
 
     def __enter__(self):
+        if self.n > 1 and self.prepare is not None:
+            self.prepare()
         self.workers = _start(self.fn, self.n, self.note)
         return self
 
@@ -122,9 +126,9 @@ class Pool:
         return results
 
 
-def run(fn, items: list, jobs: int, done=None, note=None) -> list:
-    """``Pool(fn, jobs, len(items), note).map(items, done)``, the workers ended on return."""
-    with Pool(fn, jobs, len(items), note) as pool:
+def run(fn, items: list, jobs: int, done=None, note=None, prepare=None) -> list:
+    """``Pool(fn, jobs, len(items), note, prepare).map(items, done)``, the workers ended on return."""
+    with Pool(fn, jobs, len(items), note, prepare) as pool:
         return pool.map(items, done)
 
 
@@ -160,6 +164,11 @@ def _start(fn, n: int, note) -> list[_Worker]:
     ctx = get_context("fork") if sys.platform != "win32" else get_context()
     workers: list[_Worker] = []
     error = None
+    import gc
+
+    # The objects the parent holds (the imported modules) stay shared with the workers: without
+    # this, the collector's first pass in each worker touches every one and copies its page.
+    gc.freeze()
     for _ in range(n):
         try:
             parent_end, child_end = ctx.Pipe()

@@ -321,6 +321,14 @@ def _other_placement(record: Record, source, urdf, selection, options: Options) 
         record.other_placement.clear()
 
 
+def prepare_workers() -> None:
+    """Import what every task needs (yourdfpy, ~0.4 s; the JSON and mass-property modules)
+    before the workers are forked, so that each worker does not import it again."""
+    load_mod.prepare_parser()
+    from baxter_dh_cli.export import to_json  # noqa: F401
+    from baxter_dh_cli.model import dynamics, inertia  # noqa: F401
+
+
 def run_task(item: tuple, options: Options) -> list[Record]:
     """Worker entry point: one file, timed as a whole. ``item`` is (path, the folder searched to
     find it), or (path, searched, Options) where each file has its own (a config's robots)."""

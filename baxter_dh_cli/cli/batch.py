@@ -136,7 +136,7 @@ def _run(plan, jobs, err) -> list[tuple[batch.Record, batch.Options]]:
     notes: list[str] = []
     # The workers start (fork) before the progress bar's thread does. Each item carries its options.
     task_fn = functools.partial(batch.run_task, options=plan[0][2])
-    workers = pool.Pool(task_fn, jobs, len(plan), notes.append)
+    workers = pool.Pool(task_fn, jobs, len(plan), notes.append, prepare=batch.prepare_workers)
     with workers, Progress(*columns, console=err, disable=not err.is_terminal, transient=True) as progress:
         task = progress.add_task("converting", total=len(plan))
         outcomes = workers.map(plan, done=lambda i: progress.advance(task))
