@@ -200,11 +200,6 @@ def test_an_srdf_entity_never_expands():
         srdf.read(FIXTURES / "broken" / "billion_laughs.urdf")
 
 
-def test_srdf_with_out_dir_is_a_usage_error(tmp_path):
-    r = runner.invoke(app, ["convert", str(UR5), "--srdf", str(UR5_SRDF), "--out-dir", str(tmp_path / "o")])
-    assert r.exit_code == 2 and "--srdf" in r.stderr
-
-
 def test_rtb_python_pose_lines_are_a_helper_for_other_exports(ur5):
     lines = to_rtb_python.pose_lines(ur5, target="model")
     assert sum(line.startswith("model.addconfiguration_attr(") for line in lines) == len(ur5.poses)

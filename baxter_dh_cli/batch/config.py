@@ -132,6 +132,7 @@ ROBOT_KEYS: dict[str, tuple[str, Any]] = {
     "verify_dynamics": ("true or false", _flag),
     "gravity": ("three numbers [gx, gy, gz] (m/s²)", _gravity),
     "self_check": ('"all", "poses" or "none"', _choice(*defaults.SELF_CHECK_MODES)),
+    "srdf": ("a MoveIt SRDF file (a string, relative to the config file)", _text),
 }
 # Only in a robot's table.
 OWN_KEYS: dict[str, tuple[str, Any]] = {
@@ -297,6 +298,16 @@ def _job(reader: _Reader, top: dict, own: dict, at: tuple) -> Job:
         if "=" in name or "\x00" in name:
             key = at + ("allow_env",) if "allow_env" in own else ("allow_env",)
             raise reader.fail(key, f"{name!r}: not the name of an environment variable")
+    srdf = settings.get("srdf")
+    if srdf is not None:
+        srdf = reader.resolved(srdf)
+        key = at + ("srdf",) if "srdf" in own else ("srdf",)
+        if not os.path.isfile(srdf):
+            raise reader.fail(key, f"{settings['srdf']}: no such file")
+        try:  # read here: a bad SRDF is a fault of the config, not one failure per robot
+            api.srdf_of(srdf)
+        except ConversionError as e:
+            raise reader.fail(key, str(e)) from None
     packages = []
     for entry in settings.get("package_paths", ()):
         name, sep, folder = entry.partition("=")
@@ -324,6 +335,7 @@ def _job(reader: _Reader, top: dict, own: dict, at: tuple) -> Job:
         verify_dynamics=settings.get("verify_dynamics", False),
         gravity=settings.get("gravity", defaults.GRAVITY),
         sandbox=sandbox,
+        srdf=srdf,
     )
     name = own.get("name")
     if name is not None and outdir.safe_part(name) != name:

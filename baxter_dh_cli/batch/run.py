@@ -187,16 +187,19 @@ def convert_file(path: str, options: Options, searched: str = "") -> list[Record
         t = time.perf_counter()
         urdf = load_mod.parse(source.urdf, source.label)
         timings["parse"] = time.perf_counter() - t
+        described = api.srdf_of(r.srdf)  # --srdf: the same named poses for every input's chain
     except ConversionError as e:
         if searched and _macro_file(path, e):
             why = f"a xacro file of macros only, no robot of its own ({e})"
             return [Record(path, status="skipped", error=why, timings=timings)]
         return [Record(path, status="failed", error=str(e), timings=timings)]
-    selections = _selections(urdf, options)
+    selections = _selections(urdf, options, described)
     if isinstance(selections, Record):
         selections.file, selections.timings = path, timings
         return [selections]
-    records = [_convert_chain(path, source, urdf, chosen, options, dict(timings)) for chosen in selections]
+    records = [
+        _convert_chain(path, source, urdf, chosen, options, dict(timings), described) for chosen in selections
+    ]
     for record in records:
         record.searched = searched
     return records
@@ -208,7 +211,7 @@ def _macro_file(path: str, error: Exception) -> bool:
     return path.endswith(".xacro") and ("no <link> elements" in text or "<robot> has no 'name'" in text)
 
 
-def _selections(urdf, options: Options):
+def _selections(urdf, options: Options, described=None):
     """[(name in file names, preset name or None, base, tip)] or a failed Record."""
     try:
         if options.all_chains:  # what `chains` lists: leaf chains, arms, named chains
@@ -222,13 +225,14 @@ def _selections(urdf, options: Options):
                 return Record("", status="skipped", error="no chain with moving joints: nothing to convert")
             return found
         r = options.request
-        name, base, tip = api.select_chain(urdf, r.chain, r.base, r.tip)
+        chains = None if described is None else described.chains
+        name, base, tip = api.select_chain(urdf, r.chain, r.base, r.tip, chains)
         return [(name, name, base, tip)]
     except ConversionError as e:
         return Record("", status="failed", error=str(e))
 
 
-def _convert_chain(path, source, urdf, selection, options: Options, timings) -> Record:
+def _convert_chain(path, source, urdf, selection, options: Options, timings, described=None) -> Record:
     """One chain of a parsed file, as a single ``convert`` does it, into a record."""
     from baxter_dh_cli.export import to_matlab as matlab_export
     from baxter_dh_cli.export.to_json import dynamics_verification, idealisation, verification
@@ -237,6 +241,7 @@ def _convert_chain(path, source, urdf, selection, options: Options, timings) -> 
     record = Record(path, chain=name, timings=timings, selection=selection)
     try:
         conv = api.convert_chain(source, urdf, base, tip, options.request, chain_name=preset, timings=timings)
+        conv = api.with_poses(conv, described)  # states off this chain are left out, as for one file
         record.base_link, record.tip_link = conv.chain.base_link, conv.chain.tip_link
         record.warnings = list(conv.warnings)
         record.notices = list(conv.notices)
@@ -295,13 +300,14 @@ def other_placement(record: Record, options: Options) -> dict[str, tuple[str, st
         r = options.request
         source = load_mod.load(record.file, dict(r.args or {}), r.package_paths, sandbox=options.sandbox)
         urdf = load_mod.parse(source.urdf, source.label)
+        described = api.srdf_of(r.srdf)
     except ConversionError:  # (the file changed since): no hint, the diff is shown
         return {}
-    _other_placement(record, source, urdf, record.selection, options)
+    _other_placement(record, source, urdf, record.selection, options, described)
     return record.other_placement
 
 
-def _other_placement(record: Record, source, urdf, selection, options: Options) -> None:
+def _other_placement(record: Record, source, urdf, selection, options: Options, described=None) -> None:
     """Each of the record's outputs in the other frame placement, into ``record.other_placement``."""
     from baxter_dh_cli.model import dh
 
@@ -311,6 +317,7 @@ def _other_placement(record: Record, source, urdf, selection, options: Options) 
         conv = api.convert_chain(
             source, urdf, base, tip, options.request, chain_name=preset, placement=other, verify_model=False
         )
+        conv = api.with_poses(conv, described)
         for fmt, target in record.outputs.items():
             function = target[: -len(".m")] if fmt == "matlab" else None
             text = export.render(

@@ -172,10 +172,15 @@ def convert(
     if out_dir is not None:
         if output is not None:
             raise _usage("-o and --out-dir do not go together")
-        if srdf is not None:
-            raise _usage("--srdf names the poses of one description: give it without --out-dir")
         from baxter_dh_cli import api
         from baxter_dh_cli.batch import run as batch
+        from baxter_dh_cli.errors import ConversionError
+
+        if srdf is not None:  # read once here: a bad SRDF is one error, not one per input
+            try:
+                api.srdf_of(srdf)
+            except ConversionError as e:
+                raise _fail(str(e), e.exit_code) from None
 
         formats = tuple(_canonical_format(f) for f in fmt) or ("json",)
         request = api.Request(
@@ -193,12 +198,12 @@ def convert(
             verify_dynamics=verify_dynamics,
             gravity=g,
             sandbox=policy,
+            srdf=srdf,
         )
         options = batch.Options(
             formats=formats, request=request, all_chains=all_chains, self_check=self_check, check=check
         )
         from baxter_dh_cli.cli.batch import run_batch
-        from baxter_dh_cli.errors import ConversionError
         from baxter_dh_cli.messages import console
 
         try:
