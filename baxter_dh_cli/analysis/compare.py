@@ -16,6 +16,10 @@ near the identity, far from the singularity; to first order both are the same. B
 chain's tip link, expressed in one frame: the link the table's base is given in (the chain's base
 link for the tool's own tables, ``base`` for ``rtb``), the URDF's root for measured poses, or
 ``frame``. Reported like the paper: the largest absolute value and the (signed) mean of each.
+
+A measured log of points alone (``x y z``, no orientation columns: a laser tracker's reflector)
+gives position errors only: formula (5)'s orientation parts are not computed (NaN in ``delta``,
+null in the JSON).
 """
 
 from __future__ import annotations
@@ -84,10 +88,14 @@ class Result:
     source: dict = field(default_factory=dict)
     variables: tuple[str, ...] = ()
     notices: tuple[str, ...] = ()  # rounded angles idealised in the URDF compared with
+    orientation: bool = True  # False: the reference is points alone (no orientation measured)
 
     @functools.cached_property
     def delta(self) -> np.ndarray:
-        """(N, 6) formula (5), m and rad."""
+        """(N, 6) formula (5), m and rad (the orientation parts NaN for points alone)."""
+        if not self.orientation:
+            dp = self.model_poses[:, :3, 3] - self.reference_poses[:, :3, 3]
+            return np.concatenate([dp, np.full_like(dp, np.nan)], axis=-1)
         return deviations(self.model_poses, self.reference_poses)
 
     @property
@@ -97,6 +105,8 @@ class Result:
     @functools.cached_property
     def near_singular(self) -> int:
         """How many poses are near pitch ±90° (their angle differences: the difference rotation's)."""
+        if not self.orientation:
+            return 0
         return int(np.count_nonzero(near_singularity(self.model_poses, self.reference_poses)))
 
     @property
@@ -120,20 +130,28 @@ class Result:
 
     @functools.cached_property
     def rotation(self) -> np.ndarray:
-        """(N,) angle of R_referenceᵀ·R_model, rad (independent of the rpy convention)."""
+        """(N,) angle of R_referenceᵀ·R_model, rad (independent of the rpy convention); NaN for points."""
+        if not self.orientation:
+            return np.full(len(self.q), np.nan)
         return tf.rotation_angle(self.model_poses, self.reference_poses)
 
     def document(self) -> dict:
         """The ``-f json`` document."""
         dist, rot = self.distance, self.rotation
         worst = int(np.argmax(dist))
+        orientation = (
+            "URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll); differences wrapped to (-pi, pi]; "
+            "within 1 deg of pitch +-90 deg: the rpy of the difference rotation R_ref^T R_model"
+            if self.orientation
+            else "not measured: the reference is points alone; position errors only"
+        )
         return {
             "format": FORMAT,
             "generator": f"baxter-dh {__version__}",
             "formula": "(5): delta = model - reference",
-            "orientation": "URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll); differences wrapped to (-pi, pi]; "
-            "within 1 deg of pitch +-90 deg: the rpy of the difference rotation R_ref^T R_model",
-            "near_singular": self.near_singular,
+            "orientation": orientation,
+            "points": not self.orientation,
+            "near_singular": self.near_singular if self.orientation else None,
             "model": self.model,
             "reference": self.reference,
             "chain": self.chain,
@@ -143,19 +161,24 @@ class Result:
             "samples": self.samples,
             "labels": list(LABELS),
             "units": list(UNITS),
-            "max": [float(v) for v in self.max],
-            "mean": [float(v) for v in self.mean],
-            "mean_abs": [float(v) for v in self.mean_abs],
+            "max": [_number(v) for v in self.max],
+            "mean": [_number(v) for v in self.mean],
+            "mean_abs": [_number(v) for v in self.mean_abs],
             "max_position_mm": float(dist.max() * 1e3),
             "mean_position_mm": float(dist.mean() * 1e3),
-            "max_orientation_mrad": float(rot.max() * 1e3),
-            "mean_orientation_mrad": float(rot.mean() * 1e3),
+            "max_orientation_mrad": _number(rot.max() * 1e3),
+            "mean_orientation_mrad": _number(rot.mean() * 1e3),
             "worst": {
                 "index": worst,
                 "q": [float(v) for v in self.q[worst]],
                 "variables": list(self.variables),
             },
         }
+
+
+def _number(v) -> float | None:
+    """A JSON number, or null for what was not computed (orientation of points alone)."""
+    return None if np.isnan(v) else float(v)
 
 
 # --- the frames ------------------------------------------------------------------------
@@ -334,7 +357,7 @@ def run(
         raise InputError("nothing to compare: give --dh TABLE, --measured FILE.csv, or both")
 
     if measured is not None:
-        data = trajectory.read_measured(measured, ch.variables)
+        data = trajectory.read_measured(measured, ch.variables, points=True)
         q, configurations_info = data.q, {"kind": "measured", "path": str(measured)}
         if not (model_info is not None and model_info.get("calibrated")):
             frame = frame or chain_mod.Tree(s.urdf).root
@@ -357,10 +380,11 @@ def run(
     else:
         model_poses, model_info = urdf_poses, urdf_info
     if measured is not None:
+        what = "poses" if data.orientation else "points"
         reference_poses = data.poses
         reference_info = {
             "label": "measured",
-            "description": f"{measured}: poses of {ch.tip_link} in {frame}",
+            "description": f"{measured}: {what} of {ch.tip_link} in {frame}",
         }
     else:
         reference_poses, reference_info = urdf_poses, urdf_info
@@ -380,6 +404,7 @@ def run(
         },
         variables=tuple(ch.variables),
         notices=tuple(getattr(s, "notices", ())),
+        orientation=measured is None or data.orientation,
     )
 
 

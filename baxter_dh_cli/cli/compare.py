@@ -92,7 +92,7 @@ def compare(
         None,
         "--measured",
         help="CSV of joint angles and measured tip poses (x y z roll pitch yaw, units in the header): "
-        "the reference, as in the paper's experiment 2.",
+        "the reference, as in the paper's experiment 2. Points alone (x y z): position errors only.",
         metavar="FILE.csv",
     ),
     trajectory: str = typer.Option(
@@ -230,19 +230,20 @@ def _print_table(console, result) -> None:
     console.print(title, markup=False, highlight=False, soft_wrap=True)
     table = Table()
     table.add_column("")
-    for label, unit in zip(cmp.LABELS, cmp.UNITS, strict=True):
+    shown = len(cmp.LABELS) if result.orientation else 3  # points alone: no orientation columns
+    for label, unit in zip(cmp.LABELS[:shown], cmp.UNITS[:shown], strict=True):
         table.add_column(f"Δ{label} ({unit})", justify="right")
-    table.add_row("max |Δ|", *(f"{v:.4g}" for v in result.max))
-    table.add_row("mean Δ", *(f"{v:.4g}" for v in result.mean))
+    table.add_row("max |Δ|", *(f"{v:.4g}" for v in result.max[:shown]))
+    table.add_row("mean Δ", *(f"{v:.4g}" for v in result.mean[:shown]))
     console.print(table)
     doc = result.document()
-    console.print(
-        f"largest position distance {doc['max_position_mm']:.4g} mm (mean {doc['mean_position_mm']:.4g}); "
-        f"largest rotation {doc['max_orientation_mrad']:.4g} mrad (mean {doc['mean_orientation_mrad']:.4g})",
-        markup=False,
-        highlight=False,
-        soft_wrap=True,
-    )
+    line = f"largest position distance {doc['max_position_mm']:.4g} mm (mean {doc['mean_position_mm']:.4g}); "
+    if result.orientation:
+        rot, mean_rot = doc["max_orientation_mrad"], doc["mean_orientation_mrad"]
+        line += f"largest rotation {rot:.4g} mrad (mean {mean_rot:.4g})"
+    else:
+        line += "orientation not measured (a log of points): position errors only"
+    console.print(line, markup=False, highlight=False, soft_wrap=True)
     if result.near_singular:
         console.print(
             f"{result.near_singular} of {result.samples} poses are within 1° of pitch ±90°, where roll and "
