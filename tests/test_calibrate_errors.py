@@ -162,3 +162,42 @@ def test_badly_spread_poses_are_said_so():
     result = identify.calibrate(left, Log("tight.csv", q, truth.predict(x, q), False, tuple(range(2, 62))))
     assert result.condition > identify.BADLY_SPREAD
     assert any("badly spread" in n and "condition number" in n for n in result.notices)
+
+
+def test_a_fit_stopped_before_it_converged_is_one_line_and_writes_nothing(sim, tmp_path):
+    """--max-evaluations caps scipy's least_squares: stopped at 3 evaluations, far from the
+    minimum of a log 3 mm off the URDF, the fit has not converged (scipy's status 0)."""
+    err = _refused(
+        tmp_path,
+        _lines(sim),
+        "the fit did not converge",
+        "--max-evaluations 3",
+        extra=("--max-evaluations", "3"),
+    )
+    assert "log.csv" in err and "Traceback" not in err
+
+
+def test_the_evaluation_limit_through_the_library(sim):
+    """The same condition from Python, and a limit high enough leaves the fit as it was."""
+    import tempfile
+    from pathlib import Path
+
+    from baxter_dh_cli.analysis import trajectory
+    from baxter_dh_cli.calibration import identify
+    from baxter_dh_cli.calibration import log as log_mod
+    from baxter_dh_cli.errors import CalibrationError
+    from baxter_dh_cli.model import chain
+    from baxter_dh_cli.source import load
+
+    _, urdf = load.load_and_parse(None)
+    left = chain.extract(urdf, "left_arm_mount", "left_gripper")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = str(Path(tmp) / "log.csv")
+        Path(path).write_text(make_log.csv_text(sim, range(FIT)))
+        log = log_mod.from_measured(path, trajectory.read_measured(path, left.variables, points=True))
+    with pytest.raises(CalibrationError, match=r"did not converge \(stopped at --max-evaluations 1 "):
+        identify.calibrate(left, log, identify.Options(max_evaluations=1, folds=0))
+    free = identify.calibrate(left, log, identify.Options(folds=0))
+    capped = identify.calibrate(left, log, identify.Options(max_evaluations=10_000, folds=0))
+    np.testing.assert_array_equal(capped.x, free.x)
+    assert free.after.rms_mm < 0.05  # converged, at the tracker's noise

@@ -43,6 +43,7 @@ class Options:
     folds: int = 5
     max_residual: float = 1.0  # mm and mrad RMS after the fit, beyond which the fit is refused
     seed: int = 0
+    max_evaluations: int | None = None  # of the residuals in the fit (None: scipy's default, 100 n)
 
 
 @dataclass(frozen=True)
@@ -141,11 +142,15 @@ def calibrate(chain, log: Log, options: Options | None = None) -> Result:
     cols = np.array(identified)
     before_x = _fit_frames(model, q, log.poses, identified)
     residual_before = model.residuals(before_x, q, log.poses)
-    x, solution = _solve(model, q, log.poses, cols, np.zeros(len(cols)), opts)
+    x, solution = _solve(model, q, log.poses, cols, np.zeros(len(cols)), opts, opts.max_evaluations)
     if solution.status <= 0:
+        if opts.max_evaluations is not None:  # scipy counts an evaluation or two past the limit
+            stopped = f"stopped at --max-evaluations {opts.max_evaluations} (raise it)"
+        else:
+            stopped = f"stopped after {solution.nfev} evaluations"
         raise CalibrationError(
-            f"{log.path}: the fit did not converge in {solution.nfev} evaluations: a wrong chain, "
-            f"swapped columns, or poses that do not belong together"
+            f"{log.path}: the fit did not converge ({stopped}): a wrong chain, swapped columns, "
+            f"or poses that do not belong together"
         )
     residual_after = model.residuals(x, q, log.poses)
     after = Errors.of(residual_after, log.points)

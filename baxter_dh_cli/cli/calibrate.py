@@ -79,6 +79,14 @@ def calibrate(
         min=0.0,
         help="Refuse a fit whose RMS residual is above this (mm and mrad): a wrong chain, unit or column.",
     ),
+    max_evaluations: int | None = typer.Option(  # noqa: UP045
+        None,
+        "--max-evaluations",
+        min=1,
+        help="Stop the fit after this many evaluations of the residuals; one that has not converged "
+        "by then is an error (default: scipy's, 100 per parameter).",
+        metavar="N",
+    ),
     convention: str = typer.Option("standard", "--convention", "-c", help="standard or modified (Craig)."),
     placement: str = typer.Option("conventional", "--placement", help="conventional or joint (as convert)."),
     fmt: str | None = typer.Option(
@@ -151,7 +159,9 @@ def calibrate(
             base=base,
             tip=tip,
             frames=(measurement_frame, marker),
-            fit=dict(loss=loss, folds=folds, max_residual=max_residual, seed=seed),
+            fit=dict(
+                loss=loss, folds=folds, max_residual=max_residual, seed=seed, max_evaluations=max_evaluations
+            ),
             the_format=the_format,
             output=output,
             function=function,
