@@ -277,24 +277,29 @@ class Setup:
     derived: dh.DHModel  # the exact DH table the tool derives for this chain
     alternative: dh.DHModel | None = None  # the same in the other frame placement
     notices: tuple[str, ...] = ()  # one line per kind of rounded angle made exact (never silently)
+    poses: dict[str, tuple[float, ...]] = field(default_factory=dict)  # the SRDF's named poses
 
 
 def setup(input=None, request=None, *, stdin_text=None, **fields):
     """Load the description and extract the chain (the same selection rules as ``convert``).
 
     The chain is the one ``convert`` solves: rounded angles made exact unless ``exact``.
-    ``request`` (an ``api.Request``, or its fields as keywords): the chain, convention, placement.
+    ``request`` (an ``api.Request``, or its fields as keywords): the chain, convention, placement;
+    its ``srdf`` (or the bundled Baxter's own) gives the named poses and chains.
     """
     from baxter_dh_cli import api
     from baxter_dh_cli.model import numbers
     from baxter_dh_cli.source import load
+    from baxter_dh_cli.source import srdf as srdf_mod
 
     r = api.request_of(request, **fields)
     source, urdf = load.load_and_parse(
         input, r.args, r.package_paths, stdin_text=stdin_text, sandbox=r.sandbox
     )
+    described = api.srdf_of(r.srdf, bundled=input is None and stdin_text is None)
     with api.naming(source.label):
-        name, b, t = api.select_chain(urdf, r.chain, r.base, r.tip)
+        chains = None if described is None else described.chains
+        name, b, t = api.select_chain(urdf, r.chain, r.base, r.tip, chains)
         written, the_chain, rounding = api.solve_chain(urdf, b, t, r.exact)
         derived = numbers.written(dh.solve(the_chain, r.convention, r.placement))
         notices: tuple[str, ...] = ()
@@ -307,7 +312,11 @@ def setup(input=None, request=None, *, stdin_text=None, **fields):
         other = "joint" if r.placement == "conventional" else "conventional"
         alternative = numbers.written(dh.solve(the_chain, r.convention, other))
     side = references.side_of(name, the_chain.base_link, the_chain.tip_link)
-    return Setup(source, urdf, the_chain, name, side, derived, alternative, notices)
+    named: dict[str, tuple[float, ...]] = {}
+    if described is not None:
+        named, skipped = srdf_mod.poses(described, the_chain.variables)
+        notices += tuple(skipped)
+    return Setup(source, urdf, the_chain, name, side, derived, alternative, notices, named)
 
 
 TRAJECTORIES = ("random", "tuck-untuck")
@@ -316,15 +325,25 @@ TRAJECTORIES = ("random", "tuck-untuck")
 def configurations(
     s: Setup, kind: str = "random", samples: int = defaults.SAMPLES, seed: int = 0, steps: int = 50
 ):
-    """(q, description): ``random``, ``tuck-untuck`` or a joint-angle CSV file."""
+    """(q, description): ``random``, ``tuck-untuck``, named poses joined by commas (``home,up,home``:
+    linear in joint space, ``steps`` per segment) or a joint-angle CSV file."""
     variables = s.chain.variables
     if kind == "random":
         return trajectory.random(s.chain, samples, seed), {"kind": "random", "seed": seed}
     if kind == "tuck-untuck":
         return trajectory.tuck_untuck(variables, s.side, steps), {"kind": "tuck-untuck", "steps": steps}
+    known = trajectory.known_poses(s.poses, s.side)
+    names = [n.strip() for n in kind.split(",")]
+    if not Path(kind).exists() and len(names) > 1:
+        for n in names:
+            if n not in known:
+                raise InputError(f"--trajectory {kind}: unknown pose '{n}'; known: {', '.join(known)}")
+        q = trajectory.through(names, variables, s.side, steps, s.poses)
+        return q, {"kind": "poses", "poses": names, "steps": steps}
     if not Path(kind).exists():  # most likely a misspelt built-in name (``-t tuck``)
         raise InputError(
-            f"--trajectory {kind}: no such file; the built-in trajectories are {', '.join(TRAJECTORIES)}"
+            f"--trajectory {kind}: no such file; the built-in trajectories are {', '.join(TRAJECTORIES)}, "
+            f"or named poses joined by commas ({', '.join(known)})"
         )
     return trajectory.read_joints(kind, variables), {"kind": "file", "path": str(kind)}
 
@@ -418,23 +437,31 @@ def compare(
     steps=50,
     frame=None,
     stdin_text=None,
+    poses=None,
     **fields,
 ) -> Result:
     """The whole comparison in one call, as ``baxter-dh compare`` runs it.
 
     ``request`` (an ``api.Request``, or its fields as keywords): the chain, convention,
     placement, samples and seed. ``measured`` brings its own configurations:
-    ``trajectory_kind`` stays "random" with it.
+    ``trajectory_kind`` stays "random" with it. ``poses``: the configurations are these (``--pose``:
+    zero, a named pose of the SRDF or Baxter's, or values q1,...,qn).
     """
     from baxter_dh_cli import api
 
     r = api.request_of(request, **fields)
     if measured is not None and trajectory_kind != "random":
         raise InputError("--measured brings its own configurations; leave out --trajectory")
+    if poses and (measured is not None or trajectory_kind != "random"):
+        raise InputError("--pose gives the configurations: leave out --measured and --trajectory")
     s = setup(input, r, stdin_text=stdin_text)
-    q, info = (
-        (None, None) if measured is not None else configurations(s, trajectory_kind, r.samples, r.seed, steps)
-    )
+    if poses:
+        q = np.array([trajectory.parse_q(p, s.chain.variables, s.side, named=s.poses) for p in poses])
+        info = {"kind": "poses", "poses": list(poses)}
+    elif measured is not None:
+        q, info = None, None
+    else:
+        q, info = configurations(s, trajectory_kind, r.samples, r.seed, steps)
     return run(
         s, dh_table, convention=r.convention, q=q, configurations_info=info, measured=measured, frame=frame
     )

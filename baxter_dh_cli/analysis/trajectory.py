@@ -92,25 +92,49 @@ def tuck_untuck(variables, side: str | None, steps: int = 50) -> np.ndarray:
     return np.vstack([out, back])
 
 
-def parse_q(text: str, variables, side: str | None, degrees: bool = False) -> np.ndarray:
-    """``zero``, ``tuck``, ``untuck`` or comma-separated values for every chain variable."""
+def parse_q(text: str, variables, side: str | None, degrees: bool = False, named=None) -> np.ndarray:
+    """``zero``, a named pose (``named``: an SRDF's, name -> values in ``variables`` order; then
+    Baxter's ``tuck``, ``untuck``) or comma-separated values for every chain variable."""
     text = text.strip()
+    named = dict(named or {})
     if text == "zero":
         return np.zeros(len(variables))
+    if text in named:
+        return np.array(named[text], dtype=float)
     if text in POSES:
         return baxter_pose(text, variables, side)
     try:
         values = [float(v) for v in text.replace(" ", ",").split(",") if v]
     except ValueError:
-        raise InputError(
-            f"--q {text}: expected zero, tuck, untuck or {len(variables)} numbers q1,...,qn"
-        ) from None
+        known = ", ".join(known_poses(named, side))
+        raise InputError(f"--pose {text}: expected {known} or {len(variables)} numbers q1,...,qn") from None
     for i, v in enumerate(values, 1):  # as a table's numbers: finite, within 1e6
-        number_cell(repr(v), f"--q {text}: q{i}")
+        number_cell(repr(v), f"--pose {text}: q{i}")
     if len(values) != len(variables):
-        raise InputError(f"--q {text}: {len(values)} values, the chain has {len(variables)} joints")
+        raise InputError(f"--pose {text}: {len(values)} values, the chain has {len(variables)} joints")
     q = np.array(values)
     return np.deg2rad(q) if degrees else q
+
+
+def known_poses(named, side: str | None) -> list[str]:
+    """The pose names --pose takes for a chain: zero, its SRDF's, and Baxter's built-in ones
+    (listed for a Baxter arm, or where no SRDF names any)."""
+    names = ["zero", *named]
+    if side is not None or not named:
+        names += [p for p in POSES if p not in named]
+    return names
+
+
+def through(names, variables, side: str | None, steps: int = 50, named=None) -> np.ndarray:
+    """Linear in joint space through the named poses, ``steps`` intervals per segment."""
+    if steps < 1:
+        raise InputError("--steps must be at least 1")
+    points = [parse_q(name, variables, side, named=named) for name in names]
+    s = np.linspace(0.0, 1.0, steps + 1)[:, None]
+    rows = [points[0][None, :]]
+    for a, b in zip(points, points[1:], strict=False):
+        rows.append(((1 - s) * a + s * b)[1:])
+    return np.vstack(rows)
 
 
 # --- CSV ------------------------------------------------------------------------------

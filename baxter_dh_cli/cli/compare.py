@@ -35,7 +35,7 @@ def _cli():
     return clicommon
 
 
-def _setup(cli, cmp, input, xargs, package_path, chain, base, tip, convention, policy):
+def _setup(cli, cmp, input, xargs, package_path, chain, base, tip, convention, policy, srdf=None):
     """Read INPUT (or stdin, or the bundled Baxter) and extract the chain, under the sandbox."""
     path, stdin_text = cli._read_input([input] if input else [])
     return cmp.setup(
@@ -48,7 +48,14 @@ def _setup(cli, cmp, input, xargs, package_path, chain, base, tip, convention, p
         convention=convention,
         stdin_text=stdin_text,
         sandbox=policy,
+        srdf=srdf,
     )
+
+
+SRDF_HELP = (
+    "A MoveIt SRDF: its group_states are named poses for --pose (the bundled Baxter has its own: "
+    "tuck, untuck), its chain groups named chains for --chain."
+)
 
 
 def _fail(cli, error):
@@ -67,8 +74,8 @@ def _not_a_pose(cli, input) -> None:
         raise cli._usage(f"INPUT {input}: no such file; for the pose use --pose {input} (-q is --quiet)")
 
 
-def _label_pose(value: str) -> str:
-    return value if value in ("zero", "tuck", "untuck") else f"[{value}]"
+def _label_pose(value: str, named=()) -> str:
+    return value if value in ("zero", "tuck", "untuck") or value in named else f"[{value}]"
 
 
 def compare(
@@ -99,9 +106,18 @@ def compare(
         "random",
         "--trajectory",
         "-t",
-        help="Configurations: random (within the limits), tuck-untuck (Baxter), or a CSV of joint angles.",
-        metavar="random|tuck-untuck|FILE.csv",
+        help="Configurations: random (within the limits), tuck-untuck (Baxter), named poses joined by "
+        "commas (home,up,home: linear in joint space), or a CSV of joint angles.",
+        metavar="random|tuck-untuck|A,B,...|FILE.csv",
     ),
+    pose: list[str] = typer.Option(
+        [],
+        "--pose",
+        help="Compare at this configuration: zero, a named pose (the SRDF's, Baxter's tuck, untuck) "
+        'or "q1,...,qn" (rad); repeatable.',
+        metavar="POSE",
+    ),
+    srdf: str | None = typer.Option(None, "--srdf", help=SRDF_HELP),  # noqa: UP045
     samples: int = typer.Option(defaults.SAMPLES, "--samples", "-n", min=1, help="Random configurations."),
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of the random configurations."),
     steps: int = typer.Option(50, "--steps", min=1, help="tuck-untuck: steps per segment."),
@@ -181,6 +197,8 @@ def compare(
             stdin_text=stdin_text,
             sandbox=policy,
             exact=exact,
+            poses=list(pose) or None,
+            srdf=srdf,
         )
         if not quiet:
             from baxter_dh_cli.messages import console
@@ -220,6 +238,7 @@ def _print_table(console, result) -> None:
     where = {
         "random": f"{result.samples} random configurations (seed {result.configurations.get('seed')})",
         "tuck-untuck": f"tuck -> untuck -> tuck, {result.samples} configurations",
+        "poses": f"{' -> '.join(result.configurations.get('poses') or [])}, {result.samples} configurations",
     }.get(kind, f"{result.samples} configurations from {result.configurations.get('path')}")
     robot = f"{c['robot']} {c['name']}" if c["name"] else c["robot"]
     title = (
@@ -264,7 +283,8 @@ def plot(
         "zero",
         "--pose",
         "--q",
-        help='The configuration: zero, tuck, untuck (Baxter) or "q1,...,qn" (rad). --q is the old name.',
+        help="The configuration: zero, a named pose (--srdf's; Baxter's tuck, untuck) or "
+        '"q1,...,qn" (rad). --q is the old name.',
         metavar="POSE",
     ),
     degrees: bool = typer.Option(False, "--degrees", help="--pose values are in degrees."),
@@ -295,6 +315,7 @@ def plot(
         help="The camera: elevation and azimuth in degrees, ELEV,AZIM (matplotlib's default: 30,-60).",
         metavar="ELEV,AZIM",
     ),
+    srdf: str | None = typer.Option(None, "--srdf", help=SRDF_HELP),  # noqa: UP045
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No message on stderr."),
 ) -> None:
     """Draw the chain at a configuration: DH frames beside the URDF's joint frames (the paper's Fig. 7, 9).
@@ -341,8 +362,8 @@ def plot(
             )
         drawings, names = [], []
         for one in chains:
-            s = _setup(cli, cmp, input, xargs, package_path, one, base, tip, convention, policy)
-            values = traj.parse_q(q, s.chain.variables, s.side, degrees)
+            s = _setup(cli, cmp, input, xargs, package_path, one, base, tip, convention, policy, srdf)
+            values = traj.parse_q(q, s.chain.variables, s.side, degrees, named=s.poses)
             model, placement, label = s.derived, None, f"{convention} DH"
             if dh_table is not None:
                 model, info = cmp.resolve_table(dh_table, s.side, convention, s.derived)
@@ -364,7 +385,7 @@ def plot(
         else:
             name = f"{robot} {' + '.join(n.chain_name or n.chain.tip_link for n, _ in names)}"
             what = f"{len(names)} chains from {_root(s.urdf)}"  # each base and tool is labelled
-        the_title = title or f"{name}: {what}, {label} vs URDF, q = {_label_pose(q)}"
+        the_title = title or f"{name}: {what}, {label} vs URDF, q = {_label_pose(q, s.poses)}"
         plt_mod.poses(drawings, output, title=the_title, view=angles)
         if not quiet:
             cli._say(f"wrote {output}")
