@@ -93,3 +93,14 @@ def test_a_pose_log_still_compares_orientation():
         result = cmp.run(s, measured=str(log))
     assert result.orientation and not np.isnan(result.delta).any()
     assert result.document()["points"] is False
+
+
+def test_points_log_plot_draws_no_measured_orientation(calibrated, tmp_path):
+    pytest.importorskip("matplotlib", reason="--plot needs the [plot] extra")
+    sim, out, held = calibrated
+    figure = tmp_path / "points.svg"
+    r = runner.invoke(
+        app, ["compare", *CASE.argv, "--dh", str(out), "--measured", str(held), "--plot", str(figure), "-q"]
+    )
+    assert r.exit_code == 0, r.stderr
+    assert "orientation not measured (points): not computed" in figure.read_text()

@@ -374,9 +374,11 @@ def trajectory(result, path, *, title: str | None = None) -> None:
         ax.plot(steps, ref_xyz[:, k], color=REFERENCE_COLOR, lw=4, alpha=0.7, label=ref_name)
         ax.plot(steps, model_xyz[:, k], color=MODEL_COLOR, lw=1.2, label=model_name)
         ax.set_ylabel(f"{name} (m)")
+    measured_orientation = getattr(result, "orientation", True)  # False: points alone
     for k, name in enumerate(("roll", "pitch", "yaw")):
         ax = axes[1, k]
-        ax.plot(steps, ref_rpy[:, k], color=REFERENCE_COLOR, lw=4, alpha=0.7, label=ref_name)
+        if measured_orientation:  # points carry no orientation: only the model's is drawn
+            ax.plot(steps, ref_rpy[:, k], color=REFERENCE_COLOR, lw=4, alpha=0.7, label=ref_name)
         ax.plot(steps, model_rpy[:, k], color=MODEL_COLOR, lw=1.2, label=model_name)
         ax.set_ylabel(f"{name} (rad)")
     axes[0, 0].legend(fontsize=8, loc="best")
@@ -389,8 +391,11 @@ def trajectory(result, path, *, title: str | None = None) -> None:
     for ax, part in ((axes[2, 0], delta[:, :3]), (axes[2, 1], delta[:, 3:])):
         if np.any(part == 0):
             ax.set_title(floor, fontsize=8)
+    if not measured_orientation:
+        axes[2, 1].set_title("orientation not measured (points): not computed", fontsize=8)
     axes[2, 2].plot(steps, result.distance * 1e3, color="black", lw=1.2, label="|Δp| (mm)")
-    axes[2, 2].plot(steps, rotation, color="#9467bd", lw=1.2, ls="--", label="rotation angle (mrad)")
+    if measured_orientation:
+        axes[2, 2].plot(steps, rotation, color="#9467bd", lw=1.2, ls="--", label="rotation angle (mrad)")
     axes[2, 2].set_ylabel("distance (mm) / angle (mrad)")
     for ax in axes[2]:
         ax.legend(fontsize=8, loc="best")
