@@ -16,6 +16,10 @@ near the identity, far from the singularity; to first order both are the same. B
 chain's tip link, expressed in one frame: the link the table's base is given in (the chain's base
 link for the tool's own tables, ``base`` for ``rtb``), the URDF's root for measured poses, or
 ``frame``. Reported like the paper: the largest absolute value and the (signed) mean of each.
+
+A measured log of points alone (``x y z``, no orientation columns: a laser tracker's reflector)
+gives position errors only: formula (5)'s orientation parts are not computed (NaN in ``delta``,
+null in the JSON).
 """
 
 from __future__ import annotations
@@ -84,10 +88,14 @@ class Result:
     source: dict = field(default_factory=dict)
     variables: tuple[str, ...] = ()
     notices: tuple[str, ...] = ()  # rounded angles idealised in the URDF compared with
+    orientation: bool = True  # False: the reference is points alone (no orientation measured)
 
     @functools.cached_property
     def delta(self) -> np.ndarray:
-        """(N, 6) formula (5), m and rad."""
+        """(N, 6) formula (5), m and rad (the orientation parts NaN for points alone)."""
+        if not self.orientation:
+            dp = self.model_poses[:, :3, 3] - self.reference_poses[:, :3, 3]
+            return np.concatenate([dp, np.full_like(dp, np.nan)], axis=-1)
         return deviations(self.model_poses, self.reference_poses)
 
     @property
@@ -97,6 +105,8 @@ class Result:
     @functools.cached_property
     def near_singular(self) -> int:
         """How many poses are near pitch ±90° (their angle differences: the difference rotation's)."""
+        if not self.orientation:
+            return 0
         return int(np.count_nonzero(near_singularity(self.model_poses, self.reference_poses)))
 
     @property
@@ -120,20 +130,28 @@ class Result:
 
     @functools.cached_property
     def rotation(self) -> np.ndarray:
-        """(N,) angle of R_referenceᵀ·R_model, rad (independent of the rpy convention)."""
+        """(N,) angle of R_referenceᵀ·R_model, rad (independent of the rpy convention); NaN for points."""
+        if not self.orientation:
+            return np.full(len(self.q), np.nan)
         return tf.rotation_angle(self.model_poses, self.reference_poses)
 
     def document(self) -> dict:
         """The ``-f json`` document."""
         dist, rot = self.distance, self.rotation
         worst = int(np.argmax(dist))
+        orientation = (
+            "URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll); differences wrapped to (-pi, pi]; "
+            "within 1 deg of pitch +-90 deg: the rpy of the difference rotation R_ref^T R_model"
+            if self.orientation
+            else "not measured: the reference is points alone; position errors only"
+        )
         return {
             "format": FORMAT,
             "generator": f"baxter-dh {__version__}",
             "formula": "(5): delta = model - reference",
-            "orientation": "URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll); differences wrapped to (-pi, pi]; "
-            "within 1 deg of pitch +-90 deg: the rpy of the difference rotation R_ref^T R_model",
-            "near_singular": self.near_singular,
+            "orientation": orientation,
+            "points": not self.orientation,
+            "near_singular": self.near_singular if self.orientation else None,
             "model": self.model,
             "reference": self.reference,
             "chain": self.chain,
@@ -143,19 +161,24 @@ class Result:
             "samples": self.samples,
             "labels": list(LABELS),
             "units": list(UNITS),
-            "max": [float(v) for v in self.max],
-            "mean": [float(v) for v in self.mean],
-            "mean_abs": [float(v) for v in self.mean_abs],
+            "max": [_number(v) for v in self.max],
+            "mean": [_number(v) for v in self.mean],
+            "mean_abs": [_number(v) for v in self.mean_abs],
             "max_position_mm": float(dist.max() * 1e3),
             "mean_position_mm": float(dist.mean() * 1e3),
-            "max_orientation_mrad": float(rot.max() * 1e3),
-            "mean_orientation_mrad": float(rot.mean() * 1e3),
+            "max_orientation_mrad": _number(rot.max() * 1e3),
+            "mean_orientation_mrad": _number(rot.mean() * 1e3),
             "worst": {
                 "index": worst,
                 "q": [float(v) for v in self.q[worst]],
                 "variables": list(self.variables),
             },
         }
+
+
+def _number(v) -> float | None:
+    """A JSON number, or null for what was not computed (orientation of points alone)."""
+    return None if np.isnan(v) else float(v)
 
 
 # --- the frames ------------------------------------------------------------------------
@@ -254,24 +277,29 @@ class Setup:
     derived: dh.DHModel  # the exact DH table the tool derives for this chain
     alternative: dh.DHModel | None = None  # the same in the other frame placement
     notices: tuple[str, ...] = ()  # one line per kind of rounded angle made exact (never silently)
+    poses: dict[str, tuple[float, ...]] = field(default_factory=dict)  # the SRDF's named poses
 
 
 def setup(input=None, request=None, *, stdin_text=None, **fields):
     """Load the description and extract the chain (the same selection rules as ``convert``).
 
     The chain is the one ``convert`` solves: rounded angles made exact unless ``exact``.
-    ``request`` (an ``api.Request``, or its fields as keywords): the chain, convention, placement.
+    ``request`` (an ``api.Request``, or its fields as keywords): the chain, convention, placement;
+    its ``srdf`` (or the bundled Baxter's own) gives the named poses and chains.
     """
     from baxter_dh_cli import api
     from baxter_dh_cli.model import numbers
     from baxter_dh_cli.source import load
+    from baxter_dh_cli.source import srdf as srdf_mod
 
     r = api.request_of(request, **fields)
     source, urdf = load.load_and_parse(
         input, r.args, r.package_paths, stdin_text=stdin_text, sandbox=r.sandbox
     )
+    described = api.srdf_of(r.srdf, bundled=input is None and stdin_text is None)
     with api.naming(source.label):
-        name, b, t = api.select_chain(urdf, r.chain, r.base, r.tip)
+        chains = None if described is None else described.chains
+        name, b, t = api.select_chain(urdf, r.chain, r.base, r.tip, chains)
         written, the_chain, rounding = api.solve_chain(urdf, b, t, r.exact)
         derived = numbers.written(dh.solve(the_chain, r.convention, r.placement))
         notices: tuple[str, ...] = ()
@@ -284,7 +312,11 @@ def setup(input=None, request=None, *, stdin_text=None, **fields):
         other = "joint" if r.placement == "conventional" else "conventional"
         alternative = numbers.written(dh.solve(the_chain, r.convention, other))
     side = references.side_of(name, the_chain.base_link, the_chain.tip_link)
-    return Setup(source, urdf, the_chain, name, side, derived, alternative, notices)
+    named: dict[str, tuple[float, ...]] = {}
+    if described is not None:
+        named, skipped = srdf_mod.poses(described, the_chain.variables)
+        notices += tuple(skipped)
+    return Setup(source, urdf, the_chain, name, side, derived, alternative, notices, named)
 
 
 TRAJECTORIES = ("random", "tuck-untuck")
@@ -293,15 +325,25 @@ TRAJECTORIES = ("random", "tuck-untuck")
 def configurations(
     s: Setup, kind: str = "random", samples: int = defaults.SAMPLES, seed: int = 0, steps: int = 50
 ):
-    """(q, description): ``random``, ``tuck-untuck`` or a joint-angle CSV file."""
+    """(q, description): ``random``, ``tuck-untuck``, named poses joined by commas (``home,up,home``:
+    linear in joint space, ``steps`` per segment) or a joint-angle CSV file."""
     variables = s.chain.variables
     if kind == "random":
         return trajectory.random(s.chain, samples, seed), {"kind": "random", "seed": seed}
     if kind == "tuck-untuck":
         return trajectory.tuck_untuck(variables, s.side, steps), {"kind": "tuck-untuck", "steps": steps}
+    known = trajectory.known_poses(s.poses, s.side)
+    names = [n.strip() for n in kind.split(",")]
+    if not Path(kind).exists() and len(names) > 1:
+        for n in names:
+            if n not in known:
+                raise InputError(f"--trajectory {kind}: unknown pose '{n}'; known: {', '.join(known)}")
+        q = trajectory.through(names, variables, s.side, steps, s.poses)
+        return q, {"kind": "poses", "poses": names, "steps": steps}
     if not Path(kind).exists():  # most likely a misspelt built-in name (``-t tuck``)
         raise InputError(
-            f"--trajectory {kind}: no such file; the built-in trajectories are {', '.join(TRAJECTORIES)}"
+            f"--trajectory {kind}: no such file; the built-in trajectories are {', '.join(TRAJECTORIES)}, "
+            f"or named poses joined by commas ({', '.join(known)})"
         )
     return trajectory.read_joints(kind, variables), {"kind": "file", "path": str(kind)}
 
@@ -334,7 +376,7 @@ def run(
         raise InputError("nothing to compare: give --dh TABLE, --measured FILE.csv, or both")
 
     if measured is not None:
-        data = trajectory.read_measured(measured, ch.variables)
+        data = trajectory.read_measured(measured, ch.variables, points=True)
         q, configurations_info = data.q, {"kind": "measured", "path": str(measured)}
         if not (model_info is not None and model_info.get("calibrated")):
             frame = frame or chain_mod.Tree(s.urdf).root
@@ -357,10 +399,11 @@ def run(
     else:
         model_poses, model_info = urdf_poses, urdf_info
     if measured is not None:
+        what = "poses" if data.orientation else "points"
         reference_poses = data.poses
         reference_info = {
             "label": "measured",
-            "description": f"{measured}: poses of {ch.tip_link} in {frame}",
+            "description": f"{measured}: {what} of {ch.tip_link} in {frame}",
         }
     else:
         reference_poses, reference_info = urdf_poses, urdf_info
@@ -380,6 +423,7 @@ def run(
         },
         variables=tuple(ch.variables),
         notices=tuple(getattr(s, "notices", ())),
+        orientation=measured is None or data.orientation,
     )
 
 
@@ -393,23 +437,31 @@ def compare(
     steps=50,
     frame=None,
     stdin_text=None,
+    poses=None,
     **fields,
 ) -> Result:
     """The whole comparison in one call, as ``baxter-dh compare`` runs it.
 
     ``request`` (an ``api.Request``, or its fields as keywords): the chain, convention,
     placement, samples and seed. ``measured`` brings its own configurations:
-    ``trajectory_kind`` stays "random" with it.
+    ``trajectory_kind`` stays "random" with it. ``poses``: the configurations are these (``--pose``:
+    zero, a named pose of the SRDF or Baxter's, or values q1,...,qn).
     """
     from baxter_dh_cli import api
 
     r = api.request_of(request, **fields)
     if measured is not None and trajectory_kind != "random":
         raise InputError("--measured brings its own configurations; leave out --trajectory")
+    if poses and (measured is not None or trajectory_kind != "random"):
+        raise InputError("--pose gives the configurations: leave out --measured and --trajectory")
     s = setup(input, r, stdin_text=stdin_text)
-    q, info = (
-        (None, None) if measured is not None else configurations(s, trajectory_kind, r.samples, r.seed, steps)
-    )
+    if poses:
+        q = np.array([trajectory.parse_q(p, s.chain.variables, s.side, named=s.poses) for p in poses])
+        info = {"kind": "poses", "poses": list(poses)}
+    elif measured is not None:
+        q, info = None, None
+    else:
+        q, info = configurations(s, trajectory_kind, r.samples, r.seed, steps)
     return run(
         s, dh_table, convention=r.convention, q=q, configurations_info=info, measured=measured, frame=frame
     )
