@@ -132,8 +132,8 @@ TARGETS = {
     "verify": Target("verification of 100,000 configurations / pinocchio forwardKinematics loop", 0.5),
     "memory": Target("peak memory, 100,000 samples / 10 samples", 2.0),
     "config": Target("convert --config of the 50-file folder / the batch of the same folder", 1.1),
-    "calibrate 60": Target("calibrate, 60 poses of a 7-joint arm: seconds beyond convert", 1.0, "s"),
-    "calibrate 1000": Target("calibrate, 1,000 poses of a 7-joint arm: seconds beyond convert", 5.0, "s"),
+    "calibrate-60": Target("calibrate, 60 poses of a 7-joint arm: seconds beyond convert", 1.0, "s"),
+    "calibrate-1000": Target("calibrate, 1,000 poses of a 7-joint arm: seconds beyond convert", 5.0, "s"),
 }
 
 BENCHMARKS: dict = {}

@@ -42,7 +42,7 @@ def _rows(section: str) -> dict[str, list[str]]:
     rows = {}
     for line in section.splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        found = re.match(r"`([a-z-]+)`", cells[0]) if line.startswith("|") else None
+        found = re.match(r"`([a-z0-9-]+)`", cells[0]) if line.startswith("|") else None
         if found:
             assert found.group(1) not in rows, f"{found.group(1)} listed twice"
             rows[found.group(1)] = cells
