@@ -300,7 +300,7 @@ def bench_calibrate(rounds: int) -> list[tuple]:
 
     found = calibrate.measure(rounds)
     return [
-        (f"calibrate {poses}", beyond, detail)
+        (f"calibrate-{poses}", beyond, detail)
         for poses, (_, beyond, _, detail) in zip(calibrate.TARGETS, found, strict=True)
     ]
 
