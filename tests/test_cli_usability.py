@@ -246,6 +246,8 @@ def test_dependency_ranges_hold_what_the_tests_run():
     assert len(requirements) > 10
     for line in requirements:
         req = Requirement(line)
+        if req.marker is not None and not req.marker.evaluate():
+            continue  # not for this Python (tomli: only before 3.11, where tomllib is missing)
         assert any(s.operator in ("<", "<=", "~=", "==") for s in req.specifier), f"{line}: no upper bound"
         installed = importlib.metadata.version(req.name)
         assert req.specifier.contains(installed, prereleases=True), f"{req.name} {installed} not in {line}"
