@@ -114,6 +114,34 @@ def test_rtb_python_poses_are_attributes_and_configs(rtb, ur5, tmp_path):
     np.testing.assert_allclose(robot.fkine(robot.up).A, kinematics.chain_fk(ur5.chain, q), atol=1e-9)
 
 
+def test_rtb_python_ets_poses_are_attributes_and_configs(rtb, ur5, tmp_path):
+    """The ETS export carries the same named poses as the DHRobot export (issue 20, item 2)."""
+    path = tmp_path / "ur5_ets_poses.py"
+    path.write_text(export.render(ur5, "rtb-python-ets"))
+    robot = load_module(path, "ur5_ets_poses").robot
+    names = to_rtb_python.pose_names(ur5.poses)
+    expected = expected_poses(ur5)
+    assert expected and robot.n == 6
+    for name, values in expected.items():
+        np.testing.assert_array_equal(getattr(robot, names[name]), values)
+        np.testing.assert_array_equal(robot.configs[names[name]], values)
+    q = np.array(expected["up"])
+    np.testing.assert_allclose(robot.fkine(robot.up).A, kinematics.chain_fk(ur5.chain, q), atol=1e-9)
+
+
+def test_bundled_baxter_ets_has_untuck(rtb, tmp_path):
+    conv = api.convert(None, chain="left", samples=10)
+    path = tmp_path / "baxter_left_ets.py"
+    path.write_text(export.render(conv, "rtb-python-ets"))
+    robot = load_module(path, "baxter_left_ets").robot
+    for name in ("tuck", "untuck"):
+        expected = trajectory.baxter_pose(name, conv.model.variables, "left")
+        np.testing.assert_array_equal(getattr(robot, name), expected)
+        np.testing.assert_allclose(
+            robot.fkine(expected).A, kinematics.chain_fk(conv.chain, np.array(expected)), atol=1e-9
+        )
+
+
 def test_robot_default_works_as_the_issue_asks(rtb, tmp_path):
     text = UR5_SRDF.read_text().replace('name="home"', 'name="default"')
     path = tmp_path / "ur5.srdf"

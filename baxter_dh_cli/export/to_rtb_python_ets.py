@@ -379,7 +379,11 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
         robot_args.append("gravity=gravity")
     one = f"robot = Robot({', '.join(robot_args)})"
     lines += [one] if len(one) <= WIDTH else ["robot = Robot(", *[f"    {a}," for a in robot_args], ")"]
-    # Named poses (issue 20.2's robot.addconfiguration_attr) are added here, after robot.
+    from baxter_dh_cli.export.to_rtb_python import pose_lines
+
+    poses = pose_lines(conv)
+    if poses:
+        lines += ["", *poses]
     if self_check:
         from baxter_dh_cli.export.to_rtb_python import _self_check
 
