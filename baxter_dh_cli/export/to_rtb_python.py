@@ -140,15 +140,16 @@ def pose_names(poses) -> dict[str, str]:
     return {name: identifier(name, "python", taken) for name in poses}
 
 
-def pose_lines(conv, target: str = "robot") -> list[str]:
+def pose_lines(conv, target: str = "robot", per: str = "link") -> list[str]:
     """``target.addconfiguration_attr(name, q)`` per named pose (SRDF group_states), so that
     ``robot.tuck`` and ``robot.configs["tuck"]`` work as RTB's own ``qz``, ``qr``; q has a value per
-    link (mimic rows follow their masters). Shared by the DHRobot and the ETS exports."""
+    link (mimic rows follow their masters; ``per`` says so: "joint" in the ETS export, whose
+    robot has a link per moving joint only). Shared by the DHRobot and the ETS exports."""
     poses = getattr(conv, "poses", None) or {}
     if not poses:
         return []
     lines = [
-        "# Named poses (SRDF group_states), one value per link: robot.NAME and robot.configs['NAME'],",
+        f"# Named poses (SRDF group_states), one value per {per}: robot.NAME and robot.configs['NAME'],",
         "# as RTB's own models define qz and qr.",
     ]
     for name, attr in pose_names(poses).items():
@@ -297,12 +298,13 @@ def _array(name: str, rows) -> list[str]:
     return [f"{name} = np.array(", "    [", *[f"        {_vector(row)}," for row in rows], "    ]", ")"]
 
 
-def _self_check(conv, gravity) -> list[str]:
-    """The self-check's data and code; torques too where ``gravity`` is given."""
+def _self_check(conv, gravity, model: str = "DH table") -> list[str]:
+    """The self-check's data and code; torques too where ``gravity`` is given. ``model`` names
+    what the script's robot is built from (the ETS export's is not a DH table)."""
     q, poses = samples.self_check(conv)
     lines = [
         "# The self-check: the URDF's own poses (from its joint origins and axes, not from this",
-        f"# DH table) at the zero pose and {len(q) - 1} random configurations.",
+        f"# {model}) at the zero pose and {len(q) - 1} random configurations.",
         f"SELF_CHECK_TOLERANCE = {exact(samples.SELF_CHECK_TOLERANCE)}",
         *_array("SELF_CHECK_Q", q),
         "SELF_CHECK_POSES = np.array(",

@@ -381,13 +381,13 @@ def render(conv, command: str | None = None, self_check: bool = True) -> str:
     lines += [one] if len(one) <= WIDTH else ["robot = Robot(", *[f"    {a}," for a in robot_args], ")"]
     from baxter_dh_cli.export.to_rtb_python import pose_lines
 
-    poses = pose_lines(conv)
+    poses = pose_lines(conv, per="joint")
     if poses:
         lines += ["", *poses]
     if self_check:
         from baxter_dh_cli.export.to_rtb_python import _self_check
 
-        lines += ["", *_self_check(conv, gravity if check_torques else None)]
+        lines += ["", *_self_check(conv, gravity if check_torques else None, model="ETS")]
     lines += ["", "", 'if __name__ == "__main__":', "    print(robot)"]
     if self_check:
         what = " (poses and torques)" if check_torques else ""
