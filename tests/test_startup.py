@@ -36,20 +36,18 @@ def _imported(*args) -> tuple[dict, subprocess.CompletedProcess]:
     "args", [["--help"], ["--version"], ["convert", "--help"], ["compare", "--help"], ["calibrate", "--help"]]
 )
 def test_help_and_version_import_nothing_heavy(args):
-    """None of the libraries a conversion needs is imported for --help or --version. (A
-    command's --help goes through typer's option coercion, which imports pydantic: typer's
-    own cost, docs/performance.md.)"""
+    """None of the libraries a conversion needs is imported for --help or --version, nor
+    pydantic (typer's own coercion, replaced by cli/coercion.py for plain values)."""
     seen, _ = _imported(*args)
     assert seen["heavy"] == [] and not seen["rich.console"] and seen["yaml"] is None
-    if len(args) == 1:
-        assert seen["pydantic"] == []
+    assert seen["pydantic"] == []
 
 
 def test_convert_into_a_pipe_imports_no_rich_console_no_yaml(tmp_path):
     out = tmp_path / "left.json"
     seen, proc = _imported("convert", "-n", "200", "--tolerance", "1e-9", "-o", str(out))
     # xacro runs in a child process: its yaml stand-in lives there, and here no yaml at all.
-    assert not seen["rich.console"] and seen["yaml"] is None
+    assert not seen["rich.console"] and seen["yaml"] is None and seen["pydantic"] == []
     assert json.loads(out.read_text())["verification"]["samples"] == 200
     assert "verified on the zero pose + 200 random configurations" in proc.stderr
 

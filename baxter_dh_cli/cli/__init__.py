@@ -12,10 +12,12 @@ import sys
 import typer
 
 from baxter_dh_cli import __version__
+from baxter_dh_cli.cli import coercion
 from baxter_dh_cli.cli.common import _say
 
 app = typer.Typer(
     name="baxter-dh",
+    cls=coercion.Group,
     add_completion=False,
     pretty_exceptions_enable=False,
     # Plain click help: rich's help layout costs ~0.1 s at every --help.
@@ -49,13 +51,13 @@ from baxter_dh_cli.cli import compare as compare_cmd  # noqa: E402
 from baxter_dh_cli.cli import convert as convert_cmd  # noqa: E402
 from baxter_dh_cli.cli import urdf as urdf_cmd  # noqa: E402
 
-app.command()(convert_cmd.convert)
-app.command()(chains_cmd.chains)
-
-app.command("compare")(compare_cmd.compare)
-app.command("plot")(compare_cmd.plot)
-app.command("calibrate")(calibrate_cmd.calibrate)
-app.command("urdf")(urdf_cmd.urdf)
+# coercion.Command: plain option values coerced without importing pydantic (coercion.py says why).
+app.command(cls=coercion.Command)(convert_cmd.convert)
+app.command(cls=coercion.Command)(chains_cmd.chains)
+app.command("compare", cls=coercion.Command)(compare_cmd.compare)
+app.command("plot", cls=coercion.Command)(compare_cmd.plot)
+app.command("calibrate", cls=coercion.Command)(calibrate_cmd.calibrate)
+app.command("urdf", cls=coercion.Command)(urdf_cmd.urdf)
 
 
 def main() -> None:
