@@ -13,6 +13,7 @@ means the tasks run in this process: a note says so.
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import signal
 import sys
@@ -101,6 +102,7 @@ class Pool:
         results: list = [None] * len(items)
         pending = deque(enumerate(items))
         busy: list[_Worker] = []
+        frozen = False
         while pending or busy:
             for w in workers:
                 if w.task is None and pending:
@@ -110,6 +112,12 @@ class Pool:
             if not busy:  # no worker (left): the rest here, one by one
                 index, item = pending.popleft()
                 results[index] = _call(fn, item)
+                if not frozen:
+                    # The first task imported yourdfpy (trimesh, scipy: ~10^6 objects): kept out
+                    # of the collector's passes from now on, which otherwise walk all of them
+                    # again every few files (a few ms a file in a long batch).
+                    gc.freeze()
+                    frozen = True
                 if done:
                     done(index)
                 continue
@@ -164,8 +172,6 @@ def _start(fn, n: int, note) -> list[_Worker]:
     ctx = get_context("fork") if sys.platform != "win32" else get_context()
     workers: list[_Worker] = []
     error = None
-    import gc
-
     # The objects the parent holds (the imported modules) stay shared with the workers: without
     # this, the collector's first pass in each worker touches every one and copies its page.
     gc.freeze()

@@ -219,14 +219,23 @@ def _conventional_frames(chain: Chain, frames, head, last_for, lines, extract, r
     for name, depth, pose in poses:
         last = last_for(pose)
         rel = tf.inverse(last) @ pose
-        if not np.allclose(rel, np.eye(4), atol=1e-9):
+        if not _near_identity(rel):
             last = last @ _FLIP
-            if not np.allclose(tf.inverse(last) @ pose, np.eye(4), atol=1e-9):
+            if not _near_identity(tf.inverse(last) @ pose):
                 continue  # no DH frame n sits on this link
         placed, cost = _conventional(options, last, None, extract, inner=inner, ref=ref)
         if cost <= least + 1e-12:
             found.append((-depth, name, placed))
     return min(found, key=lambda f: f[:2])[2] if found else free
+
+
+_EYE4 = np.eye(4)
+_ALLCLOSE_IDENTITY = 1e-9 + 1e-5 * _EYE4  # np.allclose(m, I, atol=1e-9)'s bound, entry by entry
+
+
+def _near_identity(m: np.ndarray) -> bool:
+    """``np.allclose(m, np.eye(4), atol=1e-9)`` (rtol 1e-5 on the diagonal), without its overhead."""
+    return bool((np.abs(m - _EYE4) <= _ALLCLOSE_IDENTITY).all())
 
 
 def _frame0_options(head: list[np.ndarray], p1, u1, bases) -> list[list[np.ndarray]]:

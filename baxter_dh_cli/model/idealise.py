@@ -165,12 +165,31 @@ def _as4(r: np.ndarray) -> np.ndarray:
     return t
 
 
+# snap_rotation's answers by (rotation, tol): a pure function, met again and again (the same
+# rpy on many links, both arms, every chain of a file and every file of a batch).
+_SNAPPED: dict[tuple[bytes, float], np.ndarray | None] = {}
+_SNAPPED_KEPT = 4096
+
+
 def snap_rotation(r: np.ndarray, tol: float = NOISE) -> np.ndarray | None:
     """The nearest rotation whose entries within ``tol`` of 0 are exactly 0, or None (nothing to do).
 
     Alternating projections (zero the pattern, nearest rotation by SVD) converge in a few steps;
     a pattern that no rotation near r has is left alone.
     """
+    r = np.asarray(r, dtype=float)
+    key = (r.tobytes(), tol)
+    if key in _SNAPPED:
+        found = _SNAPPED[key]
+        return None if found is None else found.copy()
+    out = _snap_rotation(r, tol)
+    if len(_SNAPPED) >= _SNAPPED_KEPT:
+        _SNAPPED.clear()
+    _SNAPPED[key] = None if out is None else out.copy()
+    return out
+
+
+def _snap_rotation(r: np.ndarray, tol: float) -> np.ndarray | None:
     small = (np.abs(r) <= tol) & (r != 0)
     if not small.any():
         return None
