@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from baxter_dh_cli.model import dh, kinematics
+from baxter_dh_cli.model import transforms as tf
 from baxter_dh_cli.model.chain import Chain
 
 URAD = 1e-6  # rad: the sensitivity is said per µrad, the scale of a calibration's corrections
@@ -49,14 +50,16 @@ def ill_conditioned(chain: Chain, model: dh.DHModel) -> tuple[IllConditioned, ..
     limit = size(chain)
     found = []
     for k in range(len(chain.joints) - 1):
-        s = float(np.linalg.norm(np.cross(axes[k], axes[k + 1])))
+        rows = model.rows[k : k + 2]
+        long = max(abs(r.d if r.type == "revolute" else r.offset) for r in rows)
+        if long <= limit:  # the usual case, read off the table: no geometry needed
+            continue
+        s = float(np.linalg.norm(tf.cross(axes[k], axes[k + 1])))
         if s <= dh.PARALLEL_TOL:
             continue
         foot_a, foot_b, _, _ = dh._feet(points[k], axes[k], points[k + 1], axes[k + 1])
         far = max(float(np.linalg.norm(foot_a - points[k])), float(np.linalg.norm(foot_b - points[k + 1])))
-        rows = model.rows[k : k + 2]
-        long = max(abs(r.d if r.type == "revolute" else r.offset) for r in rows)
-        if far <= limit or long <= limit:
+        if far <= limit:
             continue
         angle = math.asin(min(s, 1.0))
         found.append(
