@@ -42,11 +42,12 @@ class Inertial:
         if m == 0.0:
             return Inertial.zero()
         com = (self.m * self.r + other.m * other.r) / m
-        inertia = np.zeros((3, 3))
-        for body in (self, other):
-            d = body.r - com
-            inertia += body.I + body.m * (np.dot(d, d) * _EYE3 - np.outer(d, d))
-        return Inertial(m, com, inertia)
+        return Inertial(m, com, self._about(com) + other._about(com))
+
+    def _about(self, point: np.ndarray) -> np.ndarray:
+        """The inertia about ``point`` (parallel axis theorem)."""
+        d = self.r - point
+        return self.I + self.m * (np.dot(d, d) * _EYE3 - d[:, None] * d[None, :])
 
 
 _EYE3 = np.eye(3)
