@@ -314,11 +314,14 @@ def solve_chain(
     the chain beyond float noise (cos(pi/2) = 6e-17 is cleaned without a notice: the table then
     comes from the cleaned chain and is verified against the one as written).
     """
-    written = chain_mod.extract(urdf, base, tip)
     if exact:
+        written = chain_mod.extract(urdf, base, tip)
         return written, written, None
     rounding = idealise.Rounding(urdfcheck.written(urdf))
     cleaned = chain_mod.extract(urdf, base, tip, ideal=rounding)
+    # Where angles were idealised, the chain as written is only verified against: the solver
+    # never looks at its attached links (without a rounding it is the conversion's chain).
+    written = chain_mod.extract(urdf, base, tip, frames=not rounding.changed)
     return written, cleaned, (rounding if rounding.changed else None)
 
 

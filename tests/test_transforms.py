@@ -115,6 +115,20 @@ def test_inverse_of_rigid_transforms():
     assert np.abs(inv[5] - np.linalg.inv(ts[5])).max() <= 1e-15
 
 
+def test_one_transform_is_inverted_as_a_stack_of_them_is_bit_for_bit():
+    """The 2-D fast path gives what the batched einsum gives, signs of zeros included, and the
+    inverse that numpy's general one gives to rounding."""
+    rng = np.random.default_rng(RNG_SEED)
+    for _ in range(2000):
+        t = np.eye(4)
+        t[:3, :3] = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        t[:3, 3] = rng.normal(size=3) * 10 ** rng.uniform(-6, 3)
+        one, stacked = tf.inverse(t), tf.inverse(t[None])[0]
+        assert np.array_equal(one, stacked) and np.array_equal(np.signbit(one), np.signbit(stacked))
+        assert np.abs(one - np.linalg.inv(t)).max() <= 1e-12 * max(1.0, np.abs(t).max())
+    assert np.array_equal(tf.inverse(np.eye(4)), np.eye(4))
+
+
 def test_axis_rotation_and_translation():
     axis = np.array([1.0, 2.0, -2.0]) / 3.0
     for q in (0.0, 0.4, -2.5):

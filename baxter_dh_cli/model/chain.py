@@ -273,10 +273,12 @@ def _cycle(path: list[str], again: str) -> ChainError:
     return ChainError(f"mimic joints form a cycle: {loop}; no joint of it is independent")
 
 
-def extract(urdf, base: str | None = None, tip: str | None = None, ideal=None) -> Chain:
+def extract(urdf, base: str | None = None, tip: str | None = None, ideal=None, frames: bool = True) -> Chain:
     """The chain from ``base`` (default: the root) to ``tip`` of a yourdfpy URDF.
 
     ``ideal``: an ``idealise.Rounding`` that makes rounded angles exact (and records them).
+    ``frames``: False leaves out the links rigidly attached to the base and the tip (the
+    solver's candidates for frames 0 and n), for a chain that is only verified against.
     """
     origin_of = urdf_origin if ideal is None else ideal.origin
     aside = urdf_origin if ideal is None else type(ideal)().origin
@@ -355,8 +357,8 @@ def extract(urdf, base: str | None = None, tip: str | None = None, ideal=None) -
         tuple(fixed),
         warnings,
         # off the chain, rounded angles are made exact too but not recorded: not on the chain
-        rigid_frames(tree, base, aside, up=True),
-        rigid_frames(tree, moving[-1].child, aside, up=False),
+        rigid_frames(tree, base, aside, up=True) if frames else (),
+        rigid_frames(tree, moving[-1].child, aside, up=False) if frames else (),
     )
     # A loop of mimic joints within the chain: the one check is expand's (ChainError). A parsed
     # description never has one (urdfcheck refuses it); a yourdfpy URDF from elsewhere might.

@@ -62,12 +62,28 @@ def origin(xyz, rpy_angles) -> np.ndarray:
 
 def inverse(t: np.ndarray) -> np.ndarray:
     """Inverse of rigid transforms (..., 4, 4)."""
+    if np.ndim(t) == 2:  # one transform (dozens per conversion): the same sums, term by term
+        return _inverse_one(t)
     r = t[..., :3, :3]
     inv = np.zeros_like(t)
     rt = np.swapaxes(r, -1, -2)
     inv[..., :3, :3] = rt
     inv[..., :3, 3] = -np.einsum("...ij,...j->...i", rt, t[..., :3, 3])
     inv[..., 3, 3] = 1.0
+    return inv
+
+
+def _inverse_one(t) -> np.ndarray:
+    """``inverse`` of one 4x4, bit for bit what the einsum gives (-(r0i p0 + r1i p1 + r2i p2)),
+    at less than half its cost."""
+    r = t[:3, :3]
+    p0, p1, p2 = float(t[0, 3]), float(t[1, 3]), float(t[2, 3])
+    inv = np.zeros((4, 4))
+    inv[:3, :3] = r.T
+    inv[0, 3] = -(r[0, 0] * p0 + r[1, 0] * p1 + r[2, 0] * p2)
+    inv[1, 3] = -(r[0, 1] * p0 + r[1, 1] * p1 + r[2, 1] * p2)
+    inv[2, 3] = -(r[0, 2] * p0 + r[1, 2] * p1 + r[2, 2] * p2)
+    inv[3, 3] = 1.0
     return inv
 
 
