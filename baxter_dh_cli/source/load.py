@@ -179,19 +179,21 @@ def parse(text: str, filename: str = "<string>"):
     """URDF text -> ``yourdfpy.URDF`` (no meshes, no scene graph), after a strict check.
 
     The check (``urdfcheck``) gives errors with file, line and element that yourdfpy would
-    either not notice or report as a Python exception. yourdfpy reads links (name, inertial)
-    and joints only: visuals, collisions and materials play no part in the kinematics, and it
-    would fail with bare Python errors on geometry it does not know.
+    either not notice or report as a Python exception. yourdfpy's dataclasses are then filled
+    from the checked tree (``urdfmodel``: as yourdfpy's own parser fills them, without its
+    trimesh arithmetic per <origin>): links (name, inertial) and joints only, as visuals,
+    collisions and materials play no part in the kinematics.
     """
     root, defects, unlimited = urdfcheck.checked(text, filename, _LOCATIONS.get(text))
     rpy = urdfcheck.written_rpy(root)
     import yourdfpy
 
+    from baxter_dh_cli.source import urdfmodel  # (imports yourdfpy)
+
     try:
-        robot = yourdfpy.URDF._parse_robot(xml_element=urdfcheck.kinematic_copy(root))
-        urdf = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
+        urdf = yourdfpy.URDF(robot=urdfmodel.robot(root), build_scene_graph=False, load_meshes=False)
     except Exception as e:  # our check should have caught it; never show a traceback
-        raise URDFError(f"{filename}: yourdfpy could not read the URDF: {e}") from None
+        raise URDFError(f"{filename}: the URDF could not be read: {e}") from None
     urdfcheck.record(urdf, defects, unlimited)  # a broken mimic: an error on a chain only
     urdfcheck.record_written(urdf, rpy)  # the digits rounded angles are judged by
     return urdf

@@ -593,20 +593,3 @@ def _check_tree(filename: str, root, links: dict, joints: dict) -> None:
         raise URDFError(
             f"{filename}: {len(roots)} root links ({shown}): the links are not connected into one tree"
         )
-
-
-def kinematic_copy(root):
-    """The tree with only what the kinematics reads: links (name, inertial) and joints.
-
-    Visuals, collisions, materials, gazebo and transmission blocks are not checked and must not
-    be read by yourdfpy either (it raises bare Python errors on a geometry it does not know).
-    The tree of ``check`` is stripped in place (it is not used after this), not copied.
-    """
-    for child in list(root):
-        if child.tag == "link":
-            for part in list(child):
-                if part.tag != "inertial":
-                    child.remove(part)
-        elif child.tag != "joint":
-            root.remove(child)
-    return root
