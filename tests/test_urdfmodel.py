@@ -299,7 +299,8 @@ def test_origins_are_trimeshs_compose_matrix_bitwise():
     rng.shuffle(values)
     pairs = values[: len(values) // 6 * 6].reshape(-1, 2, 3).tolist()
     texts = [(" ".join(map(repr, xyz)), " ".join(map(repr, rpy))) for xyz, rpy in pairs]
-    for (xyz, rpy), matrix in zip(texts, urdfmodel._compose(texts), strict=True):
+    matrices = urdfmodel._compose([xyz for xyz, _ in texts], [rpy for _, rpy in texts])
+    for (xyz, rpy), matrix in zip(texts, matrices, strict=True):
         expected = tra.compose_matrix(
             translate=np.array(list(map(float, xyz.split()))), angles=np.array(list(map(float, rpy.split())))
         )

@@ -36,10 +36,7 @@ def _number(raw: str | None) -> float | None:
 
 def _firsts(elt) -> dict:
     """Tag -> the first child with that tag (what ``elt.find(tag)`` returns), in one pass."""
-    found: dict = {}
-    for child in elt:
-        found.setdefault(child.tag, child)
-    return found
+    return {child.tag: child for child in reversed(elt)}
 
 
 def robot(root) -> Robot:
@@ -54,10 +51,11 @@ def robot(root) -> Robot:
             links.append(_link(elt, origins, inertias))
         elif elt.tag == "joint":
             joints.append(_joint(elt, origins, axes))
-    for (owner, _, _), matrix in zip(origins, _compose([(x, r) for _, x, r in origins]), strict=True):
+    matrices = _compose([x for _, x, _ in origins], [r for _, _, r in origins])
+    for (owner, _, _), matrix in zip(origins, matrices, strict=True):
         owner.origin = matrix
     if axes:
-        values = np.array([list(map(float, text.split())) for _, text in axes])
+        values = _triples([text for _, text in axes])
         for (joint, _), axis in zip(axes, values, strict=True):
             joint.axis = axis
     if inertias:
@@ -142,18 +140,23 @@ def _joint(elt, origins: list, axes: list) -> Joint:
     return joint
 
 
-def _compose(texts: list[tuple[str, str]]) -> list[np.ndarray]:
-    """The 4x4 of each (xyz, rpy) text, as trimesh's ``compose_matrix(translate=xyz,
+def _triples(texts: list[str]) -> np.ndarray:
+    """(n, 3) floats of n texts of 3 numbers each (as the check made sure), parsed as yourdfpy
+    parses each: ``float`` of every word."""
+    return np.array(list(map(float, " ".join(texts).split()))).reshape(len(texts), 3)
+
+
+def _compose(xyz_texts: list[str], rpy_texts: list[str]) -> list[np.ndarray]:
+    """The 4x4 of each <origin>'s xyz and rpy texts, as trimesh's ``compose_matrix(translate=xyz,
     angles=rpy)``, bitwise: the rotation is ``euler_matrix(r, p, y, "sxyz")``'s, term by term
     (numpy's sin and cos, then one product or sum per IEEE operation, as there), and the
     translation is copied in. trimesh then multiplies identity x translation x rotation: the
     products add exact zeros to each entry, which leaves every number as it is and turns a
     -0.0 into +0.0; the final division by M[3, 3] = 1 changes nothing."""
-    n = len(texts)
+    n = len(xyz_texts)
     if n == 0:
         return []
-    xyz = np.array([list(map(float, x.split())) for x, _ in texts])
-    rpy = np.array([list(map(float, r.split())) for _, r in texts])
+    rpy = _triples(rpy_texts)
     si, sj, sk = np.sin(rpy).T
     ci, cj, ck = np.cos(rpy).T
     cc, cs = ci * ck, ci * sk
@@ -168,7 +171,7 @@ def _compose(texts: list[tuple[str, str]]) -> list[np.ndarray]:
     m[:, 2, 0] = -sj
     m[:, 2, 1] = cj * si
     m[:, 2, 2] = cj * ci
-    m[:, :3, 3] = xyz
+    m[:, :3, 3] = _triples(xyz_texts)
     m[:, 3, 3] = 1.0
     m += 0.0  # -0.0 + 0.0 is +0.0; every other value is unchanged
     return list(m)
