@@ -264,10 +264,10 @@ def checked(text: str, filename: str = "<string>", locations: list | None = None
     # One sweep over every number; the walk reads them again only to say where a bad one is.
     read = not _numbers_sound(root)
     links = _check_links(filename, root, read)
-    joints = _check_joints(filename, root, links, read)
-    defects = _check_mimic(filename, joints)
-    unlimited = _check_limits(filename, joints, defects)
-    _check_tree(filename, root, links, joints)
+    joints, parts = _check_joints(filename, root, links, read)
+    defects = _check_mimic(filename, joints, parts)
+    unlimited = _check_limits(filename, joints, parts, defects)
+    _check_tree(filename, root, links, joints, parts)
     return root, defects, unlimited
 
 
@@ -300,9 +300,10 @@ _WRITTEN = "_baxter_dh_written_rpy"
 def written_rpy(root) -> dict[str, str | None]:
     """joint name -> its <origin rpy="..."> text (None: no origin, or no rpy) of a checked tree."""
     found: dict[str, str | None] = {}
-    for joint in root.iterfind("joint"):
-        origin = joint.find("origin")
-        found[joint.get("name")] = None if origin is None else origin.get("rpy")
+    for joint in root:
+        if joint.tag == "joint":
+            origin = _first(joint, "origin")
+            found[joint.get("name")] = None if origin is None else origin.get("rpy")
     return found
 
 
@@ -331,12 +332,12 @@ def unlimited_reason(lower: float, upper: float) -> str | None:
     return None
 
 
-def _check_limits(filename: str, joints: dict, defects: dict) -> dict:
+def _check_limits(filename: str, joints: dict, parts: dict, defects: dict) -> dict:
     """Revolute and prismatic joints whose <limit> is read as no limit (``unlimited_reason``):
     joint name -> the notice (continuous joints have no limits)."""
     found = {}
     for name, joint in joints.items():
-        limit = joint.find("limit")
+        limit = parts[name].get("limit")
         if name in defects or limit is None or joint.get("type") not in ("revolute", "prismatic"):
             continue
         lower, upper = float(limit.get("lower", "0")), float(limit.get("upper", "0"))
@@ -421,19 +422,30 @@ def _all_sound(raws: list[str], count: int, limit: float | None) -> bool:
     return limit is None or not values or max(map(abs, values)) <= limit
 
 
-_COMPILED: list = []  # _NUMBERS' and _MASSES' paths as lxml XPath objects, compiled once
+# _NUMBERS' paths as lxml XPath objects, compiled once and grouped by (count, limit): a
+# group's attributes are judged in one ``_all_sound``. Then _MASSES' path.
+_COMPILED: list = []
+
+
+def _compiled() -> list:
+    if not _COMPILED:
+        from lxml import etree
+
+        groups: dict = {}
+        for path, count, limit in _NUMBERS:  # (plain strings: no smart strings to build)
+            groups.setdefault((count, limit), []).append(etree.XPath(path, smart_strings=False))
+        _COMPILED.extend((finds, count, limit) for (count, limit), finds in groups.items())
+        _COMPILED.append(etree.XPath(_MASSES, smart_strings=False))
+    return _COMPILED
 
 
 def _numbers_sound(root) -> bool:
     """Whether every number the walk checks is sound (and every mass >= 0), in one sweep."""
-    if not _COMPILED:
-        from lxml import etree
-
-        _COMPILED.extend(etree.XPath(path) for path in (*(n[0] for n in _NUMBERS), _MASSES))
-    for find, (_, count, limit) in zip(_COMPILED[:-1], _NUMBERS, strict=True):
-        if not _all_sound(find(root), count, limit):
+    *groups, find_masses = _compiled()
+    for finds, count, limit in groups:
+        if not _all_sound([raw for find in finds for raw in find(root)], count, limit):
             return False
-    masses = _COMPILED[-1](root)
+    masses = find_masses(root)
     return _all_sound(masses, 1, MAX_INERTIAL) and (not masses or min(map(float, masses)) >= 0)
 
 
@@ -470,42 +482,60 @@ def _check_inertial(filename: str, link, inertial) -> None:
             numbers(filename, link, inertia, attr, 1, "0", limit=MAX_INERTIAL)
 
 
-def _check_joints(filename: str, root, links: dict, read: bool = True) -> dict:
+def _first(elt, tag: str):
+    """``elt.find(tag)`` for a plain tag: its first child with that tag, or None (lxml's
+    ``find`` goes through ElementPath, several times slower, and this runs per joint)."""
+    for child in elt:
+        if child.tag == tag:
+            return child
+    return None
+
+
+def _parts(elt) -> dict:
+    """Tag -> ``elt.find(tag)``, for every tag among ``elt``'s children, in one pass."""
+    return {child.tag: child for child in reversed(elt)}  # (the first one of a tag wins)
+
+
+def _check_joints(filename: str, root, links: dict, read: bool = True) -> tuple[dict, dict]:
+    """joint name -> its element, and joint name -> its children by tag (``_parts``)."""
     joints: dict[str, object] = {}
+    parts_of: dict[str, dict] = {}
     for joint in root.findall("joint"):
         name = _name(filename, joint)
         where = _Where(filename, joint)
         if name in joints:
             raise URDFError(f"{where}: duplicate joint name (first at {_line(filename, joints[name])})")
         joints[name] = joint
+        parts = parts_of[name] = _parts(joint)
         jtype = joint.get("type")
         if jtype not in JOINT_TYPES:
             shown = "no type" if jtype is None else f"type '{show(jtype)}'"
             raise URDFError(f"{where}: {shown}; expected one of {', '.join(JOINT_TYPES)}")
         for role in ("parent", "child"):
-            elt = joint.find(role)
+            elt = parts.get(role)
             if elt is None or not elt.get("link"):
                 raise URDFError(f'{where}: no <{role} link="..."/>')
             if elt.get("link") not in links:
                 raise URDFError(f'{where}: <{role} link="{show(elt.get("link"))}">: no such link')
-        if joint.find("parent").get("link") == joint.find("child").get("link"):
+        if parts["parent"].get("link") == parts["child"].get("link"):
             raise URDFError(f"{where}: parent and child are the same link")
-        _check_joint_numbers(filename, joint, jtype, read)
-    return joints
+        _check_joint_numbers(filename, joint, parts, jtype, read)
+    return joints, parts_of
 
 
-def _check_joint_numbers(filename: str, joint, jtype: str, read: bool = True) -> None:
+def _check_joint_numbers(filename: str, joint, parts: dict, jtype: str, read: bool = True) -> None:
     """Every number yourdfpy reads from a joint (it would raise a bare ValueError on garbage).
 
-    ``read``: parse and check each number (to say which is bad); else they are known sound
-    (``_numbers_sound``) and only what is not a number's own soundness is checked here.
+    ``parts``: the joint's children by tag (``_parts``). ``read``: parse and check each number
+    (to say which is bad); else they are known sound (``_numbers_sound``) and only what is not
+    a number's own soundness is checked here.
     """
     where = _Where(filename, joint)
-    origin = joint.find("origin") if read else None
+    origin = parts.get("origin") if read else None
     if origin is not None:
         numbers(filename, joint, origin, "xyz", 3, "0 0 0", limit=MAX_GEOMETRY)
         numbers(filename, joint, origin, "rpy", 3, "0 0 0", limit=MAX_GEOMETRY)
-    axis = joint.find("axis")
+    axis = parts.get("axis")
     if axis is not None:
         if read:
             xyz = numbers(filename, joint, axis, "xyz", 3, "1 0 0", limit=MAX_GEOMETRY)
@@ -516,23 +546,23 @@ def _check_joint_numbers(filename: str, joint, jtype: str, read: bool = True) ->
             raise URDFError(f'{where}: <axis xyz="{show(axis.get("xyz"))}">: zero vector')
     if read:
         for tag, attrs in _OPTIONAL_NUMBERS.items():
-            elt = joint.find(tag)
+            elt = parts.get(tag)
             if elt is None:
                 continue
             for attr in attrs:
                 if elt.get(attr) is not None:
                     numbers(filename, joint, elt, attr, 1, limit=_OPTIONAL_LIMITS.get(tag))
-    mimic = joint.find("mimic")
+    mimic = parts.get("mimic")
     if mimic is not None and not mimic.get("joint"):
         raise URDFError(f"{where}: <mimic> has no 'joint' attribute")
 
 
-def _check_mimic(filename: str, joints: dict) -> dict:
+def _check_mimic(filename: str, joints: dict, parts: dict) -> dict:
     """A mimic joint follows itself or round a cycle: refused. One that follows a joint that does
     not exist is a chain-only defect: returned, joint name -> the error."""
     follows, missing = {}, {}
     for name, joint in joints.items():
-        mimic = joint.find("mimic")
+        mimic = parts[name].get("mimic")
         if mimic is None:
             continue
         target = mimic.get("joint")
@@ -567,10 +597,11 @@ def _first_cycle(next_of: dict) -> list | None:
     return None
 
 
-def _check_tree(filename: str, root, links: dict, joints: dict) -> None:
+def _check_tree(filename: str, root, links: dict, joints: dict, parts: dict) -> None:
     parent_of: dict[str, object] = {}
-    for joint in joints.values():
-        child = joint.find("child").get("link")
+    up_of: dict[str, str] = {}  # child link -> parent link
+    for name, joint in joints.items():
+        child = parts[name]["child"].get("link")
         if child in parent_of:
             first = parent_of[child]
             raise URDFError(
@@ -578,9 +609,10 @@ def _check_tree(filename: str, root, links: dict, joints: dict) -> None:
                 f"(joint '{show(first.get('name'))}', {_line(filename, first)}); a URDF is a tree"
             )
         parent_of[child] = joint
+        up_of[child] = parts[name]["parent"].get("link")
     # In the links' order, as the file lists them: the loop is named where a walk from the
     # first link meets it.
-    up = {link: parent_of[link].find("parent").get("link") for link in links if link in parent_of}
+    up = {link: up_of[link] for link in links if link in up_of}
     loop = _first_cycle(up)
     if loop is not None:  # (with every link having a parent there is always one: no root case)
         link = loop[0]
