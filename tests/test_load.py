@@ -7,6 +7,8 @@ import shutil
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from paths import FIXTURES, UPSTREAM_XACRO
 
 from baxter_dh_cli.errors import ChainError, InputError, URDFError, XacroError
@@ -315,3 +317,20 @@ def test_a_package_xml_naming_the_package_beats_a_folder_so_called_and_each_fold
     assert index.locate("other").folder == other.resolve()
     assert list(index._folders) == [src]  # one walk served both lookups
     assert PackageIndex.build([str(src / "pkgx" / "..")], environ={}).locate("urdf").declared is False
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(
+        st.sampled_from(["<robot>", "xmlns:xacro", " =", "=", "\n", "<xacro:", "<xacro", "xmlns:x", "a"]),
+        max_size=8,
+    ).map("".join),
+    st.sampled_from(["t.urdf", "t.xacro", None]),
+)
+def test_looks_like_xacro_is_the_regex_it_was(text, path):
+    """The quicker scan says what the whole-text regex said (``xmlns:xacro\\s*=|<xacro:``)."""
+    import re
+
+    was = str(path).endswith(".xacro") or load.XACRO_NS in text
+    was = was or re.search(r"xmlns:xacro\s*=|<xacro:", text) is not None
+    assert load.looks_like_xacro(path, text) == was

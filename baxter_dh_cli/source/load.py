@@ -43,7 +43,7 @@ __all__ = [
 
 BUNDLED_BAXTER = Path(__file__).resolve().parents[1] / "robots" / "baxter" / "baxter.urdf.xacro"
 XACRO_NS = "http://www.ros.org/wiki/xacro"
-_XACRO_HINT = re.compile(r"xmlns:xacro\s*=|<xacro:")
+_XACRO_DECLARED = re.compile(r"xmlns:xacro\s*=")
 
 # Bounds of one xacro expansion (read at each expansion, so they can be changed here). The
 # bundled Baxter's takes ~20 ms, 8 macro calls, ~2 MiB; xacro spends ~0.1 ms per macro call
@@ -73,7 +73,12 @@ def looks_like_xacro(path: str | os.PathLike | None, text: str) -> bool:
     """A .xacro file, or any file that uses the xacro namespace or xacro: elements."""
     if path is not None and str(path).endswith(".xacro"):
         return True
-    return XACRO_NS in text or _XACRO_HINT.search(text) is not None
+    if XACRO_NS in text or "<xacro:" in text:
+        return True
+    # The regex from the first "xmlns:xacro" on: searched from the start, each position of
+    # the text would be tried (~0.3 ms for Baxter's 25 kB, once per batch file).
+    start = text.find("xmlns:xacro")
+    return start >= 0 and _XACRO_DECLARED.search(text, start) is not None
 
 
 def load(
