@@ -4,8 +4,9 @@ The work is split by job: ``reading`` (regular files, size caps, UTF-8 text), ``
 (what a description may read: files inside its roots, environment variables by name),
 ``xacro_expand`` (xacro run under hooks, in a child process), ``xacro_sandbox`` (what an expression
 may compute), ``xacro_limits`` (time, memory, recursion), ``urdfcheck`` (the strict URDF
-check). yourdfpy (which pulls trimesh) and xacro are imported inside the functions that need
-them, so that ``baxter-dh --help`` starts fast.
+check), ``urdfmodel`` (yourdfpy's dataclasses from the checked tree). yourdfpy (which pulls
+trimesh) and xacro are imported inside the functions that need them, so that
+``baxter-dh --help`` starts fast.
 """
 
 from __future__ import annotations
