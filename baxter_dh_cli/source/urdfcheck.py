@@ -413,8 +413,8 @@ def _all_sound(raws: list[str], count: int, limit: float | None) -> bool:
     parts = list(map(str.split, raws))
     if not set(map(len, parts)) <= {count}:
         return False
-    try:
-        values = list(map(float, itertools.chain.from_iterable(parts)))
+    try:  # each distinct word once: most are "0"
+        values = list(map(float, set(itertools.chain.from_iterable(parts))))
     except ValueError:
         return False
     if not all(map(math.isfinite, values)):

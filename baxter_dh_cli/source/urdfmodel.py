@@ -43,7 +43,7 @@ def robot(root) -> Robot:
     """The ``yourdfpy.Robot`` of a tree ``urdfcheck.checked`` accepted (its links and joints,
     in the file's order), equal field by field to ``yourdfpy.URDF._parse_robot``'s."""
     origins: list = []  # (object, xyz text, rpy text): every <origin>, composed at the end
-    inertias: list = []  # (Inertial, 3x3 of attribute texts)
+    inertias: list = []  # (Inertial, the 9 attribute texts of its 3x3, row by row)
     axes: list = []  # (Joint, axis text)
     links, joints = [], []
     for elt in root:  # (``findall`` and ``find`` go through ElementPath: several times slower)
@@ -59,8 +59,9 @@ def robot(root) -> Robot:
         for (joint, _), axis in zip(axes, values, strict=True):
             joint.axis = axis
     if inertias:
-        # One cast of the attribute texts, as yourdfpy's np.array(..., dtype=np.float64) of each.
-        values = np.array([rows for _, rows in inertias], dtype=np.float64)
+        # yourdfpy casts the texts with np.array(..., dtype=np.float64), which reads a str as
+        # Python's float does ("1_0" is 10.0 there too).
+        values = _floats([word for _, words in inertias for word in words]).reshape(-1, 3, 3)
         for (inertial, _), inertia in zip(inertias, values, strict=True):
             inertial.inertia = inertia
     return Robot(name=root.get("name"), links=links, joints=joints)
@@ -83,10 +84,10 @@ def _inertial(elt, origins: list, inertias: list) -> Inertial:
         origins.append((inertial, origin.get("xyz", "0 0 0"), origin.get("rpy", "0 0 0")))
     inertia = parts.get("inertia")
     if inertia is not None:
-        get = inertia.get
-        ixx, ixy, ixz = get("ixx", 1.0), get("ixy", 0.0), get("ixz", 0.0)
-        iyy, iyz, izz = get("iyy", 1.0), get("iyz", 0.0), get("izz", 1.0)
-        inertias.append((inertial, [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
+        get = inertia.get  # (yourdfpy's defaults: 1.0 on the diagonal, 0.0 off it)
+        ixx, ixy, ixz = get("ixx", "1.0"), get("ixy", "0.0"), get("ixz", "0.0")
+        iyy, iyz, izz = get("iyy", "1.0"), get("iyz", "0.0"), get("izz", "1.0")
+        inertias.append((inertial, (ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz)))
     mass = parts.get("mass")
     if mass is not None:
         inertial.mass = float(mass.get("value", 0.0))
@@ -140,10 +141,16 @@ def _joint(elt, origins: list, axes: list) -> Joint:
     return joint
 
 
+def _floats(words: list[str]) -> np.ndarray:
+    """``float`` of each word, as an array (each distinct word parsed once: most are "0")."""
+    value = {word: float(word) for word in set(words)}
+    return np.array(list(map(value.__getitem__, words)), dtype=np.float64)
+
+
 def _triples(texts: list[str]) -> np.ndarray:
     """(n, 3) floats of n texts of 3 numbers each (as the check made sure), parsed as yourdfpy
     parses each: ``float`` of every word."""
-    return np.array(list(map(float, " ".join(texts).split()))).reshape(len(texts), 3)
+    return _floats(" ".join(texts).split()).reshape(len(texts), 3)
 
 
 def _compose(xyz_texts: list[str], rpy_texts: list[str]) -> list[np.ndarray]:
