@@ -241,8 +241,8 @@ def descriptions(draw) -> str:
     if draw(st.booleans()):
         parts.append('<material name="m"><color rgba="1 0 0 1"/></material>')
     for name in links:
-        inertial = draw(st.none() | INERTIAL)
-        parts.append(f"<link name={quoteattr(name)}>{draw(VISUAL)}{inertial or ''}</link>")
+        inertials = draw(st.lists(INERTIAL, max_size=2))  # (a second one: yourdfpy reads the first)
+        parts.append(f"<link name={quoteattr(name)}>{draw(VISUAL)}{''.join(inertials)}</link>")
     joints = []
     for i in range(1, n):
         jname = draw(NAME.filter(lambda s, taken=tuple(joints): s not in taken))
@@ -258,8 +258,10 @@ def descriptions(draw) -> str:
                 + draw(_attrs(multiplier=_number(-10, 10), offset=_number(-10, 10)))
                 + "/>"
             )
-        if draw(st.booleans()):
-            body.append(draw(ORIGIN))  # a second one: yourdfpy reads the first
+        if draw(st.booleans()):  # a second one of an element, or one URDF does not define
+            body.append(
+                draw(st.one_of(ORIGIN, AXIS, LIMIT, DYNAMICS, CALIBRATION, SAFETY, st.just("<foo/>")))
+            )
         order = draw(st.permutations(body))
         type_attr = f' type="{jtype}"'
         parts.append(f"<joint name={quoteattr(jname)}{type_attr}>{''.join(order)}</joint>")
