@@ -4,8 +4,9 @@ The work is split by job: ``reading`` (regular files, size caps, UTF-8 text), ``
 (what a description may read: files inside its roots, environment variables by name),
 ``xacro_expand`` (xacro run under hooks, in a child process), ``xacro_sandbox`` (what an expression
 may compute), ``xacro_limits`` (time, memory, recursion), ``urdfcheck`` (the strict URDF
-check). yourdfpy (which pulls trimesh) and xacro are imported inside the functions that need
-them, so that ``baxter-dh --help`` starts fast.
+check), ``urdfmodel`` (yourdfpy's dataclasses from the checked tree). yourdfpy (which pulls
+trimesh) and xacro are imported inside the functions that need them, so that
+``baxter-dh --help`` starts fast.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ __all__ = [
 
 BUNDLED_BAXTER = Path(__file__).resolve().parents[1] / "robots" / "baxter" / "baxter.urdf.xacro"
 XACRO_NS = "http://www.ros.org/wiki/xacro"
-_XACRO_HINT = re.compile(r"xmlns:xacro\s*=|<xacro:")
+_XACRO_DECLARED = re.compile(r"xmlns:xacro\s*=")
 
 # Bounds of one xacro expansion (read at each expansion, so they can be changed here). The
 # bundled Baxter's takes ~20 ms, 8 macro calls, ~2 MiB; xacro spends ~0.1 ms per macro call
@@ -73,7 +74,12 @@ def looks_like_xacro(path: str | os.PathLike | None, text: str) -> bool:
     """A .xacro file, or any file that uses the xacro namespace or xacro: elements."""
     if path is not None and str(path).endswith(".xacro"):
         return True
-    return XACRO_NS in text or _XACRO_HINT.search(text) is not None
+    if XACRO_NS in text or "<xacro:" in text:
+        return True
+    # The regex from the first "xmlns:xacro" on: searched from the start, each position of
+    # the text would be tried (~0.3 ms for Baxter's 25 kB, once per batch file).
+    start = text.find("xmlns:xacro")
+    return start >= 0 and _XACRO_DECLARED.search(text, start) is not None
 
 
 def load(
@@ -179,19 +185,21 @@ def parse(text: str, filename: str = "<string>"):
     """URDF text -> ``yourdfpy.URDF`` (no meshes, no scene graph), after a strict check.
 
     The check (``urdfcheck``) gives errors with file, line and element that yourdfpy would
-    either not notice or report as a Python exception. yourdfpy reads links (name, inertial)
-    and joints only: visuals, collisions and materials play no part in the kinematics, and it
-    would fail with bare Python errors on geometry it does not know.
+    either not notice or report as a Python exception. yourdfpy's dataclasses are then filled
+    from the checked tree (``urdfmodel``: as yourdfpy's own parser fills them, without its
+    trimesh arithmetic per <origin>): links (name, inertial) and joints only, as visuals,
+    collisions and materials play no part in the kinematics.
     """
     root, defects, unlimited = urdfcheck.checked(text, filename, _LOCATIONS.get(text))
     rpy = urdfcheck.written_rpy(root)
     import yourdfpy
 
+    from baxter_dh_cli.source import urdfmodel  # (imports yourdfpy)
+
     try:
-        robot = yourdfpy.URDF._parse_robot(xml_element=urdfcheck.kinematic_copy(root))
-        urdf = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
+        urdf = yourdfpy.URDF(robot=urdfmodel.robot(root), build_scene_graph=False, load_meshes=False)
     except Exception as e:  # our check should have caught it; never show a traceback
-        raise URDFError(f"{filename}: yourdfpy could not read the URDF: {e}") from None
+        raise URDFError(f"{filename}: the URDF could not be read: {e}") from None
     urdfcheck.record(urdf, defects, unlimited)  # a broken mimic: an error on a chain only
     urdfcheck.record_written(urdf, rpy)  # the digits rounded angles are judged by
     return urdf
