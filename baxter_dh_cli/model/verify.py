@@ -141,6 +141,15 @@ def require_size(samples: int, width: int) -> None:
 
 def configurations(chain, samples: int, seed: int = 0) -> np.ndarray:
     """The zero pose followed by ``samples`` uniform random configurations within the limits."""
+    q, bounds = _unit_draws(chain, samples, seed)
+    q[1:] *= bounds[:, 1] - bounds[:, 0]
+    q[1:] += bounds[:, 0]
+    return q
+
+
+def _unit_draws(chain, samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(u, bounds): a zero row, then the ``samples`` draws in [0, 1) that ``configurations``
+    scales to (hi - lo) · u + lo; the chain's sampling bounds."""
     if samples < 0:
         raise ConversionError(f"--samples {samples}: expected a number of configurations, 0 or more")
     if seed < 0:
@@ -149,11 +158,9 @@ def configurations(chain, samples: int, seed: int = 0) -> np.ndarray:
     require_size(samples, len(chain.joints))
     # rng.uniform(lo, hi) is lo + (hi - lo) · random(), drawn in the same order: the same
     # numbers bit for bit (tests/test_verify.py), at half the cost of its broadcasting loop.
-    q = np.zeros((samples + 1, len(bounds)))
-    np.random.default_rng(seed).random(out=q[1:])
-    q[1:] *= bounds[:, 1] - bounds[:, 0]
-    q[1:] += bounds[:, 0]
-    return q
+    u = np.zeros((samples + 1, len(bounds)))
+    np.random.default_rng(seed).random(out=u[1:])
+    return u, bounds
 
 
 def errors(chain, model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -165,33 +172,74 @@ def errors(chain, model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return position.reshape(q.shape[:-1]), orientation.reshape(q.shape[:-1])
 
 
-def _errors(chains, model, q, dh_plan, plans) -> list[tuple[np.ndarray, np.ndarray]]:
+def _errors(
+    chains, model, q, dh_plan, plans, work: kinematics.Work | None = None, bound: float | None = None
+) -> list[tuple[np.ndarray, np.ndarray]]:
     """(position, orientation) errors of the DH model against each chain at configurations q
     (count, n_vars): one DH product, shared by every chain; the sines and cosines shared too
-    where the chains' joint values are the same."""
-    full = chains[0].expand(q)
-    trig = (np.cos(full), np.sin(full))
-    dh = kinematics.poses_columns(dh_plan, full, model.base, trig)
+    where the chains' joint values are the same.
+
+    ``work``: buffers reused from block to block (the errors returned are among them);
+    ``bound`` on |q|, where the caller knows one.
+    """
+    fresh = work is None
+    work = kinematics.Work() if work is None else work
+    full = _values(chains[0], q)
+    turning = [i for i, j in enumerate(chains[0].joints) if j.type != "prismatic"]
+    motions = kinematics.Motions(full, work, bound=bound if full is q else None, turning=turning)
+    dh = kinematics.poses_columns(dh_plan, full, model.base, motions)
     out = []
-    for chain, plan in zip(chains, plans, strict=True):
-        values = full if chain is chains[0] else chain.expand(q)
+    for k, (chain, plan) in enumerate(zip(chains, plans, strict=True)):
+        values = full if chain is chains[0] else _values(chain, q)
         shared = values is full or np.array_equal(values, full)
-        urdf = kinematics.poses_columns(plan, values, _EYE, trig if shared else None)
-        out.append(_distances(urdf, dh))
+        moved = motions if shared else kinematics.Motions(values, work, name=k, turning=turning)
+        urdf = kinematics.poses_columns(plan, values, _EYE, moved)
+        position, orientation = _distances(urdf, dh, work, k)
+        out.append((position.copy(), orientation.copy()) if fresh else (position, orientation))
     return out
 
 
+def _values(chain, q) -> np.ndarray:
+    """Every chain joint's values from the independent ones: q itself where they are the same."""
+    return q if _plain(chain) else chain.expand(q)
+
+
+def _plain(chain) -> bool:
+    """Whether the chain's joints are its variables (no mimic joint), in the same order."""
+    return tuple(j.name for j in chain.joints) == chain.variables
+
+
 _EYE = np.eye(4)
+# Below this, 2 asin(x) = x (2 + x²/3) to a relative 1e-25 (the next term is 3x⁵/20).
+_SMALL_SINE = 2.0**-20
 
 
-def _distances(urdf: np.ndarray, dh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _distances(urdf: np.ndarray, dh: np.ndarray, work: kinematics.Work | None = None, key=0):
     """Position and orientation distances of two stacks of poses in columns (4, 3, count)."""
-    step = urdf[3] - dh[3]
-    position = np.sqrt(np.einsum("rn,rn->n", step, step))
-    turn = urdf[:3] - dh[:3]  # |R1 - R2|_F = 2 sqrt(2) sin(angle / 2), as tf.rotation_angle
-    frobenius = np.sqrt(np.einsum("krn,krn->n", turn, turn))
-    orientation = 2.0 * np.arcsin(np.clip(frobenius / (2.0 * np.sqrt(2.0)), 0.0, 1.0))
-    return position, orientation
+    work = kinematics.Work() if work is None else work
+    count = urdf.shape[-1]
+    step = work.get(("step", key), (3, count))
+    np.subtract(urdf[3], dh[3], out=step)
+    position = work.get(("position", key), (count,))
+    np.einsum("rn,rn->n", step, step, out=position)
+    np.sqrt(position, out=position)
+    turn = work.get(("turn", key), (3, 3, count))
+    np.subtract(urdf[:3], dh[:3], out=turn)  # |R1 - R2|_F = 2 sqrt(2) sin(angle / 2), as tf.rotation_angle
+    half = work.get(("orientation", key), (count,))
+    np.einsum("krn,krn->n", turn, turn, out=half)
+    np.sqrt(half, out=half)
+    np.divide(half, 2.0 * np.sqrt(2.0), out=half)  # sin(angle / 2)
+    if count and float(half.max()) <= _SMALL_SINE:  # the usual: errors near rounding
+        square = work.get(("square", key), (count,))
+        np.multiply(half, half, out=square)
+        np.multiply(square, 1 / 3, out=square)
+        np.add(square, 2.0, out=square)
+        np.multiply(half, square, out=half)
+    else:
+        np.clip(half, 0.0, 1.0, out=half)
+        np.arcsin(half, out=half)
+        np.multiply(half, 2.0, out=half)
+    return position, half
 
 
 # Configurations per block: big enough to keep numpy's loops long, small enough that the
@@ -231,22 +279,41 @@ def check_each(
     first = sample_ranges(chains[0])
     if not all(np.array_equal(sample_ranges(c), first) for c in chains[1:]):
         return [check(c, model, samples, seed, tolerance, tolerance_orientation) for c in chains]
-    q = configurations(chains[0], samples, seed)
+    u, bounds = _unit_draws(chains[0], samples, seed)
+    lo, span = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
     dh_plan = kinematics.dh_plan(model)
     plans = [kinematics.chain_plan(c) for c in chains]
-    blocks = [_errors(chains, model, q[i : i + BLOCK], dh_plan, plans) for i in range(0, len(q), BLOCK)]
+    # |q| of the turning joints <= this (a margin for the rounding of lo + span · u), where
+    # the joints are the variables; else the values are looked at
+    turning = [i for i, j in enumerate(chains[0].joints) if j.type != "prismatic"]
+    bound = None
+    if _plain(chains[0]):
+        bound = float(np.abs(bounds[turning]).max()) * (1 + 1e-12) if turning else 0.0
+    work = kinematics.Work()
+    worst: list[list[float]] = [[] for _ in chains]
+    sums = np.zeros((len(chains), 2))
+    total = len(u)
+    for i in range(0, total, BLOCK):
+        count = min(BLOCK, total - i)
+        rows = work.get("q", (len(bounds), count))  # the configurations, joint by joint
+        np.multiply(u[i : i + count].T, span[:, None], out=rows)  # as configurations() does
+        rows += lo[:, None]
+        if i == 0:
+            rows[:, 0] = 0.0  # the zero pose
+        found = _errors(chains, model, rows.T, dh_plan, plans, work, bound)
+        for k, (position, orientation) in enumerate(found):
+            worst[k] += [float(position.max()), float(orientation.max())]
+            sums[k] += position.sum(), orientation.sum()
     reports = []
     for k in range(len(chains)):
-        position = np.concatenate([b[k][0] for b in blocks])
-        orientation = np.concatenate([b[k][1] for b in blocks])
         reports.append(
             Report(
                 samples=samples,
                 seed=seed,
-                max_position=float(position.max()),
-                mean_position=float(position.mean()),
-                max_orientation=float(orientation.max()),
-                mean_orientation=float(orientation.mean()),
+                max_position=float(np.max(worst[k][0::2])),
+                mean_position=float(sums[k, 0] / total),
+                max_orientation=float(np.max(worst[k][1::2])),
+                mean_orientation=float(sums[k, 1] / total),
                 tolerance_position=tolerance,
                 tolerance_orientation=tolerance if tolerance_orientation is None else tolerance_orientation,
             )
