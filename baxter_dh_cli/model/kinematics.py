@@ -300,6 +300,7 @@ class Motions:
             self._trig = (w.real, w.imag)
             self._where = {j: j for j in range(self.rows.shape[0])}
         self._tiles: dict = {}
+        self._tiled = False
         self._values: dict = {}
 
     def _compute(self) -> None:
@@ -342,14 +343,35 @@ class Motions:
         """cos and sin of q_joint + shift, each broadcast to (3, count)."""
         key = (joint, shift)
         got = self._tiles.get(key)
-        if got is None:
-            c, s = self.trig(joint, shift)
-            big_c = self.work.get(("tile", self.name, joint, shift, 0), (3, self.count))
-            big_s = self.work.get(("tile", self.name, joint, shift, 1), (3, self.count))
-            np.copyto(big_c, c)
-            np.copyto(big_s, s)
-            got = self._tiles[key] = (big_c, big_s)
+        if got is not None:
+            return got
+        if not self._tiled:
+            self._tile_all()
+            got = self._tiles.get(key)
+            if got is not None:
+                return got
+        c, s = self.trig(joint, shift)
+        big_c = self.work.get(("tile", self.name, joint, shift, 0), (3, self.count))
+        big_s = self.work.get(("tile", self.name, joint, shift, 1), (3, self.count))
+        np.copyto(big_c, c)
+        np.copyto(big_s, s)
+        got = self._tiles[key] = (big_c, big_s)
         return got
+
+    def _tile_all(self) -> None:
+        """The tiles of every turning joint without shift, in one copy for cos, one for sin."""
+        self._tiled = True
+        if self._trig is None:
+            self._compute()
+        assert self._trig is not None
+        joints = sorted(self._where, key=self._where.__getitem__)
+        shape = (len(joints), 3, self.count)
+        big_c = self.work.get(("tiles", self.name, 0), shape)
+        big_s = self.work.get(("tiles", self.name, 1), shape)
+        np.copyto(big_c, self._trig[0][:, None, :])
+        np.copyto(big_s, self._trig[1][:, None, :])
+        for i, joint in enumerate(joints):
+            self._tiles[(joint, 0.0)] = (big_c[i], big_s[i])
 
     def value(self, joint: int, shift: float) -> np.ndarray:
         """q_joint + shift, (count,)."""
@@ -379,6 +401,10 @@ class Motions:
 # multiplications, 2 additions over (3, count)); Tz(q) shifts the translation.
 
 _MUL, _ADD, _SUB, _COPY, _NEG, _ZERO, _TURN, _SLIDE = range(8)
+# An entry of a constant below this (the product of two cosines of a rounded π/2 is 2.4e-23)
+# moves no entry of the pose by more than 5e-20 (rad, or m per m of translation), a thousandth
+# of the rounding of the products' other terms: it is left out. cos(±π/2) = 6.1e-17 is kept.
+_NEGLIGIBLE = 2.0**-64
 _TRANSLATION = 3  # its register: out[3] throughout; registers 0-2 are out[0:3], 4- the pool
 
 
@@ -577,13 +603,14 @@ class _Compiler:
         old ones. ``final``: the result in registers 0-2, signs +1."""
         for j in range(3):
             t = float(m[j, 3])
-            if t:
+            if abs(t) > _NEGLIGIBLE:
                 reg, sign = cols[j]
                 self._accumulate(_TRANSLATION, reg, sign * t)
         new = []
         renamed: set[int] = set()
         for k in range(3):
-            terms = [(cols[j][0], cols[j][1] * float(m[j, k])) for j in range(3) if m[j, k] != 0]
+            entries = [(reg, sign * float(m[j, k])) for j, (reg, sign) in enumerate(cols)]
+            terms = [(reg, a) for reg, a in entries if abs(a) > _NEGLIGIBLE]
             if not final and len(terms) == 1 and abs(terms[0][1]) == 1 and terms[0][0] not in renamed:
                 renamed.add(terms[0][0])
                 new.append(terms[0])

@@ -210,36 +210,36 @@ def _plain(chain) -> bool:
 
 
 _EYE = np.eye(4)
-# Below this, 2 asin(x) = x (2 + x²/3) to a relative 1e-25 (the next term is 3x⁵/20).
-_SMALL_SINE = 2.0**-20
+# |R1 - R2|_F = 2 sqrt(2) sin(angle / 2) (as tf.rotation_angle); where sin(angle / 2) <= 2^-20,
+# angle = 2 asin(f / (2 sqrt 2)) = f (1 + f²/48) / sqrt 2 to a relative 1e-25 (the next term
+# is f⁵ / (640 · 2^(9/2))): no asin, which costs ~20 ns a value.
+_SERIES_LIMIT = 8 * 2.0**-40  # f² below this
+_C0, _C1 = 1 / math.sqrt(2), 1 / (48 * math.sqrt(2))
 
 
 def _distances(urdf: np.ndarray, dh: np.ndarray, work: kinematics.Work | None = None, key=0):
     """Position and orientation distances of two stacks of poses in columns (4, 3, count)."""
     work = kinematics.Work() if work is None else work
     count = urdf.shape[-1]
-    step = work.get(("step", key), (3, count))
-    np.subtract(urdf[3], dh[3], out=step)
+    step = work.get(("step", key), (4, 3, count))
+    np.subtract(urdf, dh, out=step)
     position = work.get(("position", key), (count,))
-    np.einsum("rn,rn->n", step, step, out=position)
+    np.einsum("rn,rn->n", step[3], step[3], out=position)
     np.sqrt(position, out=position)
-    turn = work.get(("turn", key), (3, 3, count))
-    np.subtract(urdf[:3], dh[:3], out=turn)  # |R1 - R2|_F = 2 sqrt(2) sin(angle / 2), as tf.rotation_angle
-    half = work.get(("orientation", key), (count,))
-    np.einsum("krn,krn->n", turn, turn, out=half)
-    np.sqrt(half, out=half)
-    np.divide(half, 2.0 * np.sqrt(2.0), out=half)  # sin(angle / 2)
-    if count and float(half.max()) <= _SMALL_SINE:  # the usual: errors near rounding
-        square = work.get(("square", key), (count,))
-        np.multiply(half, half, out=square)
-        np.multiply(square, 1 / 3, out=square)
-        np.add(square, 2.0, out=square)
-        np.multiply(half, square, out=half)
+    square = work.get(("square", key), (count,))  # f², then the series' factor
+    np.einsum("krn,krn->n", step[:3], step[:3], out=square)
+    orientation = work.get(("orientation", key), (count,))
+    np.sqrt(square, out=orientation)
+    if count and float(square.max()) <= _SERIES_LIMIT:  # the usual: errors near rounding
+        np.multiply(square, _C1, out=square)
+        np.add(square, _C0, out=square)
+        np.multiply(orientation, square, out=orientation)
     else:
-        np.clip(half, 0.0, 1.0, out=half)
-        np.arcsin(half, out=half)
-        np.multiply(half, 2.0, out=half)
-    return position, half
+        np.divide(orientation, 2.0 * np.sqrt(2.0), out=orientation)
+        np.clip(orientation, 0.0, 1.0, out=orientation)
+        np.arcsin(orientation, out=orientation)
+        np.multiply(orientation, 2.0, out=orientation)
+    return position, orientation
 
 
 # Configurations per block: big enough to keep numpy's loops long, small enough that the
