@@ -408,6 +408,12 @@ _NEGLIGIBLE = 2.0**-64
 _TRANSLATION = 3  # its register: out[3] throughout; registers 0-2 are out[0:3], 4- the pool
 
 
+# Compiled programs by their constants (bytes) and start: the same chain, converted again (a
+# batch of one robot's files, say), is not compiled again.
+_COMPILED: dict = {}
+_COMPILED_MAX = 256
+
+
 class Program:
     """The arithmetic of one product start · M_1 · Z_1(q_1) ··· M_end over a block of
     configurations, compiled once from its plan (the constants' zeros and ones found once)."""
@@ -416,13 +422,16 @@ class Program:
         steps, end = plan
         self.steps = [(np.asarray(m, dtype=float), bool(p), float(s)) for m, p, s in steps]
         self.end = np.asarray(end, dtype=float)
-        self._compiled: dict = {}
+        parts = [m.tobytes() + np.array([p, s], dtype=float).tobytes() for m, p, s in self.steps]
+        self._key = b"".join(parts) + self.end.tobytes()
 
     def run(self, motions: Motions, start: np.ndarray) -> np.ndarray:
-        key = start.tobytes()
-        compiled = self._compiled.get(key)
+        key = (self._key, start.tobytes())
+        compiled = _COMPILED.get(key)
         if compiled is None:
-            compiled = self._compiled[key] = _Compiler(self, start).result()
+            if len(_COMPILED) >= _COMPILED_MAX:
+                _COMPILED.clear()
+            compiled = _COMPILED[key] = _Compiler(self, start).result()
         first, ops, registers = compiled
         count = motions.count
         out = motions.output()
@@ -518,6 +527,8 @@ def _starts(op, r: int) -> bool:
 
 
 def _renamed(op, old: int, new: int) -> tuple:
+    if old not in op[1:]:
+        return op
     fields = _FIELDS[op[0]]
     return tuple(new if i in fields and v == old else v for i, v in enumerate(op))
 
@@ -601,15 +612,16 @@ class _Compiler:
     def _constant(self, m: np.ndarray, cols, final: bool):
         """cols · M: the translation gains R · m[:3, 3], each column is a combination of the
         old ones. ``final``: the result in registers 0-2, signs +1."""
+        rows = m.tolist()
         for j in range(3):
-            t = float(m[j, 3])
+            t = rows[j][3]
             if abs(t) > _NEGLIGIBLE:
                 reg, sign = cols[j]
                 self._accumulate(_TRANSLATION, reg, sign * t)
         new = []
         renamed: set[int] = set()
         for k in range(3):
-            entries = [(reg, sign * float(m[j, k])) for j, (reg, sign) in enumerate(cols)]
+            entries = [(reg, sign * rows[j][k]) for j, (reg, sign) in enumerate(cols)]
             terms = [(reg, a) for reg, a in entries if abs(a) > _NEGLIGIBLE]
             if not final and len(terms) == 1 and abs(terms[0][1]) == 1 and terms[0][0] not in renamed:
                 renamed.add(terms[0][0])
