@@ -266,7 +266,7 @@ class Work:
 
 class Motions:
     """Joint values of one block of configurations, with what every product over them shares:
-    their cosines and sines, broadcast to the (3, count) shape of a pose's column.
+    their cosines and sines.
 
     ``q`` (count, n); ``trig`` (cos q, sin q) where the caller has them; else the table's
     (``sincos``), or libm's where ``fast`` is False. ``turning``: the joints whose cosines
@@ -299,8 +299,7 @@ class Motions:
             w = np.ascontiguousarray(np.asarray(trig[0]).T) + 1j * np.ascontiguousarray(np.asarray(trig[1]).T)
             self._trig = (w.real, w.imag)
             self._where = {j: j for j in range(self.rows.shape[0])}
-        self._tiles: dict = {}
-        self._tiled = False
+        self._split: tuple[np.ndarray, np.ndarray] | None = None
         self._values: dict = {}
 
     def _compute(self) -> None:
@@ -340,38 +339,29 @@ class Motions:
         return c, s
 
     def turn(self, joint: int, shift: float) -> tuple[np.ndarray, np.ndarray]:
-        """cos and sin of q_joint + shift, each broadcast to (3, count)."""
-        key = (joint, shift)
-        got = self._tiles.get(key)
-        if got is not None:
-            return got
-        if not self._tiled:
-            self._tile_all()
-            got = self._tiles.get(key)
-            if got is not None:
-                return got
-        c, s = self.trig(joint, shift)
-        big_c = self.work.get(("tile", self.name, joint, shift, 0), (3, self.count))
-        big_s = self.work.get(("tile", self.name, joint, shift, 1), (3, self.count))
-        np.copyto(big_c, c)
-        np.copyto(big_s, s)
-        got = self._tiles[key] = (big_c, big_s)
+        """cos and sin of q_joint + shift, (count,) each, contiguous: what the products
+        multiply whole columns by (broadcast over the three rows; a (3, count) copy of each
+        would cost more memory traffic than it saves)."""
+        key = ("turn", joint, shift)
+        got = self._values.get(key)
+        if got is None:
+            if self._trig is None:
+                self._compute()
+            assert self._trig is not None
+            i = self._where.get(joint)
+            if shift or i is None:
+                c, s = self.trig(joint, shift)
+                got = (np.ascontiguousarray(c), np.ascontiguousarray(s))
+            else:
+                if self._split is None:  # every joint's at once
+                    shape = self._trig[0].shape
+                    cos, sin = (self.work.get(("split", self.name, i), shape) for i in range(2))
+                    np.copyto(cos, self._trig[0])
+                    np.copyto(sin, self._trig[1])
+                    self._split = (cos, sin)
+                got = (self._split[0][i], self._split[1][i])
+            self._values[key] = got
         return got
-
-    def _tile_all(self) -> None:
-        """The tiles of every turning joint without shift, in one copy for cos, one for sin."""
-        self._tiled = True
-        if self._trig is None:
-            self._compute()
-        assert self._trig is not None
-        joints = sorted(self._where, key=self._where.__getitem__)
-        shape = (len(joints), 3, self.count)
-        big_c = self.work.get(("tiles", self.name, 0), shape)
-        big_s = self.work.get(("tiles", self.name, 1), shape)
-        np.copyto(big_c, self._trig[0][:, None, :])
-        np.copyto(big_s, self._trig[1][:, None, :])
-        for i, joint in enumerate(joints):
-            self._tiles[(joint, 0.0)] = (big_c[i], big_s[i])
 
     def value(self, joint: int, shift: float) -> np.ndarray:
         """q_joint + shift, (count,)."""
