@@ -429,32 +429,29 @@ class Program:
         regs = [out[0], out[1], out[2], out[3]]
         regs += [work.get(("register", r), (3, count)) for r in range(4, registers)]
         _first_step(first, regs, motions)
+        multiply, add, subtract, turn = np.multiply, np.add, np.subtract, motions.turn
         for op in ops:
             code = op[0]
             if code == _MUL:
-                np.multiply(regs[op[2]], op[3], out=regs[op[1]])
+                multiply(regs[op[2]], op[3], out=regs[op[1]])
             elif code == _ADD:
-                np.add(regs[op[2]], regs[op[3]], out=regs[op[1]])
+                add(regs[op[2]], regs[op[3]], out=regs[op[1]])
             elif code == _SUB:
-                np.subtract(regs[op[2]], regs[op[3]], out=regs[op[1]])
+                subtract(regs[op[2]], regs[op[3]], out=regs[op[1]])
             elif code == _TURN:  # x' = c x + s y, y' = c y - s x; op: x, y, same sign, joint, shift, t1, t2
                 _, x, y, same, joint, shift, t1, t2 = op
-                c, s = motions.turn(joint, shift)
+                c, s = turn(joint, shift)
                 big_x, big_y, sx, sy = regs[x], regs[y], regs[t1], regs[t2]
-                np.multiply(big_x, s, out=sx)
-                np.multiply(big_y, s, out=sy)
-                np.multiply(big_x, c, out=big_x)
-                np.multiply(big_y, c, out=big_y)
-                if same:
-                    np.add(big_x, sy, out=big_x)
-                    np.subtract(big_y, sx, out=big_y)
-                else:
-                    np.subtract(big_x, sy, out=big_x)
-                    np.add(big_y, sx, out=big_y)
+                multiply(big_x, s, out=sx)
+                multiply(big_y, s, out=sy)
+                multiply(big_x, c, out=big_x)
+                multiply(big_y, c, out=big_y)
+                (add if same else subtract)(big_x, sy, out=big_x)
+                (subtract if same else add)(big_y, sx, out=big_y)
             elif code == _SLIDE:  # translation += sign · (q + shift) · z; op: z, sign, joint, shift, tmp
                 _, z, sign, joint, shift, tmp = op
-                np.multiply(regs[z], motions.value(joint, shift), out=regs[tmp])
-                (np.add if sign > 0 else np.subtract)(regs[3], regs[tmp], out=regs[3])
+                multiply(regs[z], motions.value(joint, shift), out=regs[tmp])
+                (add if sign > 0 else subtract)(regs[3], regs[tmp], out=regs[3])
             elif code == _COPY:
                 np.copyto(regs[op[1]], regs[op[2]])
             elif code == _NEG:
