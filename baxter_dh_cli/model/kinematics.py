@@ -207,10 +207,10 @@ def sincos(x: np.ndarray, out: np.ndarray, work: Work, bound: float | None = Non
         np.sin(x, out=out.imag)
         return
     shape = x.shape
-    t, k, u, v = (work.get(("sincos", i), shape) for i in range(4))
+    t, k, v = (work.get(("sincos", i), shape) for i in range(3))
     low = None
     if bound > _SPAN:  # x - m·2π as u + low: m · _TWO_PI_HI is exact, so is x minus it
-        low = work.get(("sincos", "low"), shape)
+        u, low = work.get(("sincos", "u"), shape), work.get(("sincos", "low"), shape)
         np.multiply(x, 1 / (2 * np.pi), out=t)
         np.rint(t, out=t)
         np.multiply(t, _TWO_PI_HI, out=k)

@@ -141,26 +141,25 @@ def require_size(samples: int, width: int) -> None:
 
 def configurations(chain, samples: int, seed: int = 0) -> np.ndarray:
     """The zero pose followed by ``samples`` uniform random configurations within the limits."""
-    q, bounds = _unit_draws(chain, samples, seed)
+    bounds = _sampling(chain, samples, seed)
+    # rng.uniform(lo, hi) is lo + (hi - lo) · random(), drawn in the same order: the same
+    # numbers bit for bit (tests/test_verify.py), at half the cost of its broadcasting loop.
+    q = np.zeros((samples + 1, len(bounds)))
+    np.random.default_rng(seed).random(out=q[1:])
     q[1:] *= bounds[:, 1] - bounds[:, 0]
     q[1:] += bounds[:, 0]
     return q
 
 
-def _unit_draws(chain, samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """(u, bounds): a zero row, then the ``samples`` draws in [0, 1) that ``configurations``
-    scales to (hi - lo) · u + lo; the chain's sampling bounds."""
+def _sampling(chain, samples: int, seed: int) -> np.ndarray:
+    """The chain's sampling bounds, once ``samples`` and ``seed`` are found sound."""
     if samples < 0:
         raise ConversionError(f"--samples {samples}: expected a number of configurations, 0 or more")
     if seed < 0:
         raise ConversionError(f"--seed {seed}: expected a non-negative integer")
     bounds = sample_ranges(chain)
     require_size(samples, len(chain.joints))
-    # rng.uniform(lo, hi) is lo + (hi - lo) · random(), drawn in the same order: the same
-    # numbers bit for bit (tests/test_verify.py), at half the cost of its broadcasting loop.
-    u = np.zeros((samples + 1, len(bounds)))
-    np.random.default_rng(seed).random(out=u[1:])
-    return u, bounds
+    return bounds
 
 
 def errors(chain, model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -193,6 +192,7 @@ def _errors(
         values = full if chain is chains[0] else _values(chain, q)
         shared = values is full or np.array_equal(values, full)
         moved = motions if shared else kinematics.Motions(values, work, name=k, turning=turning)
+        moved.outputs = 1  # the URDF products' results in turn in one buffer (the DH's is 0)
         urdf = kinematics.poses_columns(plan, values, _EYE, moved)
         position, orientation = _distances(urdf, dh, work, k)
         out.append((position.copy(), orientation.copy()) if fresh else (position, orientation))
@@ -221,12 +221,12 @@ def _distances(urdf: np.ndarray, dh: np.ndarray, work: kinematics.Work | None = 
     """Position and orientation distances of two stacks of poses in columns (4, 3, count)."""
     work = kinematics.Work() if work is None else work
     count = urdf.shape[-1]
-    step = work.get(("step", key), (4, 3, count))
+    step = work.get("step", (4, 3, count))
     np.subtract(urdf, dh, out=step)
     position = work.get(("position", key), (count,))
     np.einsum("rn,rn->n", step[3], step[3], out=position)
     np.sqrt(position, out=position)
-    square = work.get(("square", key), (count,))  # f², then the series' factor
+    square = work.get("square", (count,))  # f², then the series' factor
     np.einsum("krn,krn->n", step[:3], step[:3], out=square)
     orientation = work.get(("orientation", key), (count,))
     np.sqrt(square, out=orientation)
@@ -279,7 +279,7 @@ def check_each(
     first = sample_ranges(chains[0])
     if not all(np.array_equal(sample_ranges(c), first) for c in chains[1:]):
         return [check(c, model, samples, seed, tolerance, tolerance_orientation) for c in chains]
-    u, bounds = _unit_draws(chains[0], samples, seed)
+    bounds = _sampling(chains[0], samples, seed)
     lo, span = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
     dh_plan = kinematics.dh_plan(model)
     plans = [kinematics.chain_plan(c) for c in chains]
@@ -292,11 +292,20 @@ def check_each(
     work = kinematics.Work()
     worst: list[list[float]] = [[] for _ in chains]
     sums = np.zeros((len(chains), 2))
-    total = len(u)
+    total = samples + 1
+    # configurations() block by block: the generator's stream does not depend on how it is
+    # cut, so these are its numbers bit for bit, without holding them all
+    rng = np.random.default_rng(seed)
     for i in range(0, total, BLOCK):
         count = min(BLOCK, total - i)
+        u = work.get("u", (count, len(bounds)))
+        if i == 0:
+            u[0] = 0.0
+            rng.random(out=u[1:])
+        else:
+            rng.random(out=u)
         rows = work.get("q", (len(bounds), count))  # the configurations, joint by joint
-        np.multiply(u[i : i + count].T, span[:, None], out=rows)  # as configurations() does
+        np.multiply(u.T, span[:, None], out=rows)  # as configurations() does
         rows += lo[:, None]
         if i == 0:
             rows[:, 0] = 0.0  # the zero pose
