@@ -178,7 +178,7 @@ def poses_columns(plan, q, start, trig=None) -> np.ndarray:
 # multiple of a power of two); cos and sin of k·2^-8 come from a table made by np.cos and
 # np.sin once, those of r from their series, which four terms make exact to 1e-19 at such r:
 #   sin x = S + (S·(cos r - 1) + C·sin r),  cos x = C + (C·(cos r - 1) - S·sin r).
-# Within one unit in the last place of libm's values, in a tenth of its time.
+# Within one unit in the last place of libm's values, in a fifth of its time.
 
 _STEP = 2.0**-8  # rad between the table's angles
 _REACH = 1611  # the table spans ±_REACH steps: past ±2π by more than half a step
