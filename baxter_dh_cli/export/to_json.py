@@ -128,14 +128,100 @@ def verification(rep) -> dict | None:
 
 
 def dumps(doc) -> str:
-    """Indented JSON with every list of numbers (matrix rows, qlim) kept on one line."""
+    """Indented JSON with every list of numbers (matrix rows, qlim) kept on one line.
+
+    The text of ``dumps_reference`` (json.dumps with indent=2, then each list of numbers joined
+    onto its line), written in one pass: json's indenting encoder is its pure-Python one, about
+    half the cost of a batch file's JSON (tests/test_json_dumps.py compares the two). Anything
+    but dicts with string keys, lists, strings, numbers, booleans and None goes the reference way.
+    """
+    parts: list[str] = []
+    try:
+        _emit(doc, "\n", parts)
+    except _Unusual:
+        return dumps_reference(doc)
+    return "".join(parts)
+
+
+def dumps_reference(doc) -> str:
+    """What ``dumps`` writes, by json.dumps and a rewrite of its number lists."""
     text = json.dumps(doc, indent=2, ensure_ascii=False)
     return _NUMBER_LIST.sub(lambda m: "[" + ", ".join(m.group(1).split()).replace(",,", ",") + "]", text)
 
 
 # A list that json.dumps spread over lines: a string never holds a raw line break (json escapes
-# it), so a name that looks like a list of numbers is never touched.
-_NUMBER_LIST = re.compile(r"\[\n\s*((?:-?[0-9][0-9.eE+-]*,?\s*)+)\]")
+# it), so a name that looks like a list of numbers is never touched. Each number is followed
+# by its comma or the list's end, so a long run of digits is never split in many ways (the
+# pattern with an optional comma took exponential time on 30 digits before a non-number).
+_NUMBER_LIST = re.compile(r"\[\n\s*(-?[0-9][0-9.eE+-]*(?:,\s*-?[0-9][0-9.eE+-]*)*)\s*\]")
+
+
+class _Unusual(Exception):
+    """A value ``_emit`` leaves to json itself."""
+
+
+_string = json.encoder.encode_basestring  # ensure_ascii=False's encoder (the C one where built)
+_INF = float("inf")
+
+
+def _number(value) -> str | None:
+    """A number as json writes it, or None for anything else (bool is not a number here)."""
+    kind = type(value)
+    if kind is float or (kind is not bool and isinstance(value, float)):
+        if value != value or value in (_INF, -_INF):
+            return "NaN" if value != value else ("Infinity" if value > 0 else "-Infinity")
+        return float.__repr__(value)
+    if kind is int:
+        return int.__repr__(value)
+    return None
+
+
+def _emit(value, newline: str, parts: list[str]) -> None:
+    """``value`` as ``json.dumps(indent=2)`` writes it at the indent ``newline`` carries."""
+    if isinstance(value, str):
+        parts.append(_string(value))
+    elif value is None:
+        parts.append("null")
+    elif value is True:
+        parts.append("true")
+    elif value is False:
+        parts.append("false")
+    elif isinstance(value, dict):
+        if not value:
+            parts.append("{}")
+            return
+        inner = newline + "  "
+        parts.append("{")
+        first = True
+        for key, item in value.items():
+            if type(key) is not str:
+                raise _Unusual
+            parts.append(inner if first else "," + inner)
+            first = False
+            parts.append(_string(key))
+            parts.append(": ")
+            _emit(item, inner, parts)
+        parts.append(newline + "}")
+    elif isinstance(value, (list, tuple)):
+        if not value:
+            parts.append("[]")
+            return
+        numbers = [_number(v) for v in value]
+        # A finite number's text is what the rewrite joins; NaN and the infinities it leaves.
+        if all(n is not None and n[-1].isdigit() for n in numbers):
+            parts.append("[" + ", ".join(numbers) + "]")  # type: ignore[arg-type]
+            return
+        inner = newline + "  "
+        parts.append("[")
+        for i, item in enumerate(value):
+            parts.append(inner if i == 0 else "," + inner)
+            _emit(item, inner, parts)
+        parts.append(newline + "]")
+    else:
+        text = _number(value)
+        if text is None:
+            raise _Unusual
+        parts.append(text)
 
 
 def render(conv, command: str | None = None) -> str:
