@@ -215,8 +215,9 @@ def _conventional_frames(chain: Chain, frames, head, last_for, lines, extract, r
     options = _frame0_options(head, p1, u1, bases)
     inner = [[_theta(extract, o[i], o[i + 1]) for i in range(len(o) - 1)] for o in options]
     free, least = _conventional(options, None, deepest[:3, 3], extract, axis_n, inner, ref)
-    found = []
-    for name, depth, pose in poses:
+    # The deepest link (then the first by name) where a frame n sits at no more offset: looked
+    # at in that order, so the first that qualifies is the one, and the rest are never solved.
+    for _, _, pose in sorted(poses, key=lambda p: (-p[1], p[0])):
         last = last_for(pose)
         rel = tf.inverse(last) @ pose
         if not _near_identity(rel):
@@ -225,8 +226,8 @@ def _conventional_frames(chain: Chain, frames, head, last_for, lines, extract, r
                 continue  # no DH frame n sits on this link
         placed, cost = _conventional(options, last, None, extract, inner=inner, ref=ref)
         if cost <= least + 1e-12:
-            found.append((-depth, name, placed))
-    return min(found, key=lambda f: f[:2])[2] if found else free
+            return placed
+    return free
 
 
 _EYE4 = np.eye(4)
