@@ -181,5 +181,9 @@ def _written(body: Inertial) -> Inertial:
     numbers.BOUND (0.05117, not 0.05117000000000001), the inertia symmetric."""
     from baxter_dh_cli.model import numbers
 
-    inertia = np.array([[numbers.shortest(body.I[min(a, b), max(a, b)]) for b in range(3)] for a in range(3)])
-    return Inertial(numbers.shortest(body.m), np.array([numbers.shortest(v) for v in body.r]), inertia)
+    # The upper triangle written once (6 numbers, not 9) and mirrored: the same values, fewer calls.
+    (xx, xy, xz), (_, yy, yz), (_, _, zz) = body.I.tolist()
+    xx, xy, xz, yy, yz, zz = (numbers.shortest(v) for v in (xx, xy, xz, yy, yz, zz))
+    inertia = np.array(((xx, xy, xz), (xy, yy, yz), (xz, yz, zz)))
+    com = np.array([numbers.shortest(v) for v in body.r.tolist()])
+    return Inertial(numbers.shortest(body.m), com, inertia)
