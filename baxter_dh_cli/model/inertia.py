@@ -66,12 +66,29 @@ class Bodies:
 
 def link_inertial(link) -> Inertial | None:
     """A yourdfpy link's <inertial> in the link frame, or None where it has none."""
+    raw = _raw_inertial(link)
+    if raw is None:
+        return None
+    mass, origin, inertia = raw
+    return Inertial(mass, np.zeros(3), inertia).transformed(origin)
+
+
+def _raw_inertial(link) -> tuple[float, np.ndarray, np.ndarray] | None:
+    """A yourdfpy link's <inertial> as written: mass, origin, inertia about the origin."""
     inertial = link.inertial
     if inertial is None or inertial.mass is None:
         return None
     origin = urdf_origin(inertial)
     inertia = np.zeros((3, 3)) if inertial.inertia is None else np.asarray(inertial.inertia, dtype=float)
-    return Inertial(float(inertial.mass), np.zeros(3), inertia).transformed(origin)
+    return float(inertial.mass), origin, inertia
+
+
+def _transformed_all(r: np.ndarray, inertia: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``Inertial.transformed`` for a stack of bodies at once (centres (k, 3), inertias and poses
+    (k, 3, 3) and (k, 4, 4)): numpy's stacked matmul is its 3x3 one per item, so the same bits."""
+    rot = poses[:, :3, :3]
+    turned = rot @ inertia @ rot.transpose(0, 2, 1)
+    return (rot @ r[:, :, None])[:, :, 0] + poses[:, :3, 3], (turned + turned.transpose(0, 2, 1)) / 2.0
 
 
 def bodies(urdf, chain) -> Bodies:
@@ -98,14 +115,15 @@ def bodies(urdf, chain) -> Bodies:
             break
         start, start_pose = joint.parent, start_pose @ np.linalg.inv(urdf_origin(joint))
     stack = [(start, 0, start_pose)]
+    found: list[tuple[int, float, np.ndarray, np.ndarray, np.ndarray]] = []  # body, m, origin, I, pose
     while stack:
         name, body, pose = stack.pop()
         members[body].append(name)
-        inertial = link_inertial(by_link[name])
-        if inertial is None:
+        raw = _raw_inertial(by_link[name])
+        if raw is None:
             massless.append(name)
         else:
-            sums[body] = sums[body] + inertial.transformed(pose)
+            found.append((body, *raw, pose))
         for joint in tree.children[name]:
             origin = urdf_origin(joint)
             if joint.name in chain_joints:
@@ -124,6 +142,14 @@ def bodies(urdf, chain) -> Bodies:
                 notes.append(f"joint '{joint.name}' is {joint.type}: the links below it are left out")
                 continue
             stack.append((joint.child, body, pose @ origin))
+    if found:
+        # Each link's <inertial> into its link frame, then into its body's frame (link_inertial,
+        # then Inertial.transformed), all links at once; then summed in the walk's order.
+        _, masses, origins, inertias, poses = zip(*found, strict=True)
+        r, inertia = _transformed_all(np.zeros((len(found), 3)), np.array(inertias), np.array(origins))
+        r, inertia = _transformed_all(r, inertia, np.array(poses))
+        for (body, *_), m, r_i, inertia_i in zip(found, masses, r, inertia, strict=True):
+            sums[body] = sums[body] + Inertial(m, r_i, inertia_i)
     for joint in chain.joints:
         if joint.mimic is not None:
             notes.append(

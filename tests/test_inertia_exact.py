@@ -1,0 +1,57 @@
+"""The mass-properties stage, rewritten for speed, gives the bits of its definition.
+
+``bodies`` moves every link's <inertial> into its link frame and then into its body's frame for
+all links at once (``_transformed_all``); the definition is ``Inertial.transformed``, one link at
+a time. They must agree bit for bit, the sign of zero included, on many generated bodies."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baxter_dh_cli.model import transforms as tf
+from baxter_dh_cli.model.inertia import Inertial, _transformed_all
+
+
+def _pose(rng: np.random.Generator) -> np.ndarray:
+    kind = rng.integers(0, 4)
+    if kind == 0:
+        return np.eye(4)  # the pose of a link on the chain in its own body's frame
+    axis = rng.standard_normal(3)
+    pose = tf.axis_rotation(axis / np.linalg.norm(axis), float(rng.uniform(-np.pi, np.pi)))
+    pose = np.array(pose)
+    if kind == 1:  # rpy of quarter turns, as URDFs write them
+        pose[:3, :3] = np.round(pose[:3, :3])
+    pose[:3, 3] = rng.standard_normal(3) * 10.0 ** rng.uniform(-3, 1)
+    if kind == 2:
+        pose[:3, 3] = np.round(pose[:3, 3], 3)
+    return pose
+
+
+def _inertia(rng: np.random.Generator) -> np.ndarray:
+    inertia = rng.standard_normal((3, 3)) * 10.0 ** rng.uniform(-9, 1)
+    inertia = (inertia + inertia.T) / 2.0
+    if rng.random() < 0.5:  # a diagonal tensor with short decimals, zeros of either sign
+        inertia = np.diag(np.round(np.abs(np.diag(inertia)), 6))
+        inertia[0, 1] = inertia[1, 0] = rng.choice([0.0, -0.0])
+    return inertia
+
+
+def _bits(a: np.ndarray) -> bytes:
+    return np.ascontiguousarray(a, dtype=float).tobytes()
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_stacked_transforms_are_one_link_at_a_time_bit_for_bit(seed):
+    rng = np.random.default_rng(seed)
+    for k in (1, 2, 7, 22):
+        for _ in range(100):
+            origins = np.array([_pose(rng) for _ in range(k)])
+            poses = np.array([_pose(rng) for _ in range(k)])
+            inertias = np.array([_inertia(rng) for _ in range(k)])
+            r, inertia = _transformed_all(np.zeros((k, 3)), inertias, origins)
+            r, inertia = _transformed_all(r, inertia, poses)
+            for i in range(k):
+                one = Inertial(1.0, np.zeros(3), inertias[i]).transformed(origins[i]).transformed(poses[i])
+                assert _bits(r[i]) == _bits(one.r)
+                assert _bits(inertia[i]) == _bits(one.I)
