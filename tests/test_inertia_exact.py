@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from baxter_dh_cli.model import transforms as tf
-from baxter_dh_cli.model.inertia import Inertial, _transformed_all
+from baxter_dh_cli.model.inertia import Inertial, _summed, _transformed_all
 
 
 def _pose(rng: np.random.Generator) -> np.ndarray:
@@ -55,3 +55,28 @@ def test_stacked_transforms_are_one_link_at_a_time_bit_for_bit(seed):
                 one = Inertial(1.0, np.zeros(3), inertias[i]).transformed(origins[i]).transformed(poses[i])
                 assert _bits(r[i]) == _bits(one.r)
                 assert _bits(inertia[i]) == _bits(one.I)
+
+
+def _mass(rng: np.random.Generator) -> float:
+    return float(rng.choice([0.0, round(rng.uniform(0, 5), 5), 10.0 ** rng.uniform(-6, 3)]))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_summed_bodies_are_sequential_sums_bit_for_bit(seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(300):
+        n, k = int(rng.integers(1, 5)), int(rng.integers(1, 12))
+        owner = [int(b) for b in rng.integers(0, n, size=k)]
+        masses = [_mass(rng) for _ in range(k)]
+        if rng.random() < 0.2:  # a mass cancelling the sum so far: __add__ resets to zero
+            masses[-1] = -sum(m for m, b in zip(masses[:-1], owner, strict=False) if b == owner[-1])
+        r = rng.standard_normal((k, 3)) * 10.0 ** rng.uniform(-4, 1)
+        r[rng.random((k, 3)) < 0.2] = 0.0
+        inertia = np.array([_inertia(rng) for _ in range(k)])
+        expected = [Inertial.zero() for _ in range(n)]
+        for body, m, r_i, inertia_i in zip(owner, masses, r, inertia, strict=True):
+            expected[body] = expected[body] + Inertial(m, r_i, inertia_i)
+        for got, want in zip(_summed(n, owner, masses, r, inertia), expected, strict=True):
+            assert np.float64(got.m).tobytes() == np.float64(want.m).tobytes()
+            assert _bits(got.r) == _bits(want.r)
+            assert _bits(got.I) == _bits(want.I)

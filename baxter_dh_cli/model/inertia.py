@@ -91,6 +91,47 @@ def _transformed_all(r: np.ndarray, inertia: np.ndarray, poses: np.ndarray) -> t
     return (rot @ r[:, :, None])[:, :, 0] + poses[:, :3, 3], (turned + turned.transpose(0, 2, 1)) / 2.0
 
 
+def _summed(
+    n: int, owner: list[int], masses: list[float], r: np.ndarray, inertia: np.ndarray
+) -> list[Inertial]:
+    """Per body b < n, ``Inertial.zero() + ...`` over the links ``owner`` gives b, in their order
+    (masses, centres (k, 3), inertias (k, 3, 3)): the operations of ``Inertial.__add__`` in its
+    order, the same bits, with the parallel axis terms of all steps formed at once (a step's centre
+    of mass needs only the masses and centres before it)."""
+    total, com = [0.0] * n, [[0.0, 0.0, 0.0] for _ in range(n)]
+    before_m, before_r, after_r, reset = [], [], [], []
+    for body, mass, centre in zip(owner, masses, r.tolist(), strict=True):
+        now = total[body]
+        m = now + mass
+        before_m.append(now)
+        before_r.append(com[body])
+        if m == 0.0:  # Inertial.__add__ gives Inertial.zero()
+            total[body], com[body] = 0.0, [0.0, 0.0, 0.0]
+        else:  # (self.m * self.r + other.m * other.r) / m, elementwise as numpy does it
+            total[body] = m
+            com[body] = [(now * a + mass * b) / m for a, b in zip(com[body], centre, strict=True)]
+        reset.append(m == 0.0)
+        after_r.append(com[body])
+    point = np.array(after_r)
+    # _about(point) for the sum so far (its I added below, in order) and for each new body.
+    mine = np.array(before_m)[:, None, None] * _parallel_axis(np.array(before_r) - point)
+    theirs = inertia + np.array(masses)[:, None, None] * _parallel_axis(r - point)
+    summed = [np.zeros((3, 3)) for _ in range(n)]
+    for k, body in enumerate(owner):
+        summed[body] = np.zeros((3, 3)) if reset[k] else (summed[body] + mine[k]) + theirs[k]
+    out = [Inertial.zero() for _ in range(n)]
+    for body in range(n):
+        if total[body] != 0.0:
+            out[body] = Inertial(total[body], np.array(com[body]), summed[body])
+    return out
+
+
+def _parallel_axis(d: np.ndarray) -> np.ndarray:
+    """d·d·E - d dᵀ for each row of ``d`` (k, 3), as ``Inertial._about`` forms it per body."""
+    dd = np.array([np.dot(row, row) for row in d])  # numpy's (BLAS's) dot, as _about's
+    return dd[:, None, None] * _EYE3 - d[:, :, None] * d[:, None, :]
+
+
 def bodies(urdf, chain) -> Bodies:
     """Merge every link below the chain's base into the body that carries it (zero pose)."""
     tree = Tree(urdf)
@@ -148,8 +189,7 @@ def bodies(urdf, chain) -> Bodies:
         _, masses, origins, inertias, poses = zip(*found, strict=True)
         r, inertia = _transformed_all(np.zeros((len(found), 3)), np.array(inertias), np.array(origins))
         r, inertia = _transformed_all(r, inertia, np.array(poses))
-        for (body, *_), m, r_i, inertia_i in zip(found, masses, r, inertia, strict=True):
-            sums[body] = sums[body] + Inertial(m, r_i, inertia_i)
+        sums = _summed(n + 1, [entry[0] for entry in found], list(masses), r, inertia)
     for joint in chain.joints:
         if joint.mimic is not None:
             notes.append(
