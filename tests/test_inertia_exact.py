@@ -9,8 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from baxter_dh_cli.model import chain, dh, inertia, kinematics, numbers
 from baxter_dh_cli.model import transforms as tf
 from baxter_dh_cli.model.inertia import Inertial, _summed, _transformed_all
+from baxter_dh_cli.source import load
 
 
 def _pose(rng: np.random.Generator) -> np.ndarray:
@@ -80,3 +82,47 @@ def test_summed_bodies_are_sequential_sums_bit_for_bit(seed):
             assert np.float64(got.m).tobytes() == np.float64(want.m).tobytes()
             assert _bits(got.r) == _bits(want.r)
             assert _bits(got.I) == _bits(want.I)
+
+
+def _in_dh_frames_row_by_row(the_chain, model, found):
+    """``inertia.in_dh_frames`` as defined: one row at a time."""
+    n = len(the_chain.joints)
+    urdf_frames = kinematics.chain_frames(the_chain, np.zeros(n))
+    dh_poses = kinematics.dh_frames(model, np.zeros(n))
+    out = []
+    for i in range(n):
+        to_dh = np.linalg.inv(dh_poses[i + 1]) @ urdf_frames[i]
+        out.append(inertia._written(found.links[i].transformed(to_dh)))
+    return tuple(out)
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+@pytest.mark.parametrize(
+    ("base", "tip"),
+    [("left_arm_mount", "left_gripper"), ("right_arm_mount", "right_gripper"), ("base", "left_gripper")],
+)
+def test_dh_frame_bodies_are_row_by_row_bit_for_bit(convention, base, tip):
+    urdf = load.parse(load.load().urdf)
+    the_chain = chain.extract(urdf, base, tip)
+    model = numbers.written(dh.solve(the_chain, convention))
+    found = inertia.bodies(urdf, the_chain)
+    got = inertia.in_dh_frames(the_chain, model, found)
+    want = _in_dh_frames_row_by_row(the_chain, model, found)
+    assert len(got) == len(want) == len(the_chain.joints)
+    for a, b in zip(got, want, strict=True):
+        assert (np.float64(a.m).tobytes(), _bits(a.r), _bits(a.I)) == (
+            np.float64(b.m).tobytes(),
+            _bits(b.r),
+            _bits(b.I),
+        )
+
+
+def test_stacked_inverse_is_one_pose_at_a_time_bit_for_bit():
+    rng = np.random.default_rng(11)
+    for k in (1, 7, 22):
+        for _ in range(100):
+            a = np.array([_pose(rng) @ _pose(rng) for _ in range(k)])
+            b = np.array([_pose(rng) for _ in range(k)])
+            stacked = np.linalg.inv(a) @ b
+            for i in range(k):
+                assert _bits(stacked[i]) == _bits(np.linalg.inv(a[i]) @ b[i])

@@ -233,13 +233,18 @@ def in_dh_frames(chain, model, found: Bodies) -> tuple[Inertial, ...]:
     zero = np.zeros(n)
     urdf_frames = kinematics.chain_frames(chain, zero)
     dh_poses = kinematics.dh_frames(model, zero)
-    out = []
-    for i in range(n):
-        # child link of joint i at the zero pose = joint frame i after a zero motion
-        link_pose = urdf_frames[i]
-        to_dh = np.linalg.inv(dh_poses[i + 1]) @ link_pose
-        out.append(_written(found.links[i].transformed(to_dh)))
-    return tuple(out)
+    if n == 0:
+        return ()
+    # child link of joint i at the zero pose = joint frame i after a zero motion; all rows at once
+    # (numpy's stacked inv and matmul are its 4x4 ones per item: the same bits as row by row)
+    to_dh = np.linalg.inv(np.array(dh_poses[1 : n + 1])) @ np.array(urdf_frames[:n])
+    r, inertia = _transformed_all(
+        np.array([body.r for body in found.links]), np.array([body.I for body in found.links]), to_dh
+    )
+    return tuple(
+        _written(Inertial(body.m, r_i, inertia_i))
+        for body, r_i, inertia_i in zip(found.links, r, inertia, strict=True)
+    )
 
 
 def _written(body: Inertial) -> Inertial:
