@@ -26,6 +26,44 @@ def shortest(value: float, bound: float = BOUND) -> float:
     value = float(value)
     if abs(value) <= bound or not math.isfinite(value):
         return 0.0 if math.isfinite(value) else value
+    fast = _proven(value, bound)
+    return _searched(value, bound) if fast is None else fast
+
+
+def _proven(value: float, bound: float) -> float | None:
+    """``shortest`` of a finite |value| > bound where it can be proven quickly, else None.
+
+    A guess from the value rounded to the bound's decimal place (within half the bound), proven
+    by roundings clear of the bound by more than float error: a clear hit at d digits (every
+    longer rounding is as near: they are the nearest decimals) and a clear miss at d - 1 (every
+    shorter one as far) make d the first within, as ``_searched`` finds. Where a rounding is not
+    clear (within a few ulps of the bound's edge, or ulps near the bound), None."""
+    slack = 32.0 * math.ulp(value) + 1e-15 * bound
+    places = _PLACES if bound == BOUND else math.ceil(-math.log10(2.0 * bound))
+    if not (slack < 0.25 * bound and 0 <= places <= 30):
+        return None
+    digits = len(f"{abs(value):.{places}f}".replace(".", "").strip("0"))
+    if not 1 <= digits <= 17:
+        return None
+    candidate = float(f"{value:.{digits}g}")
+    if not abs(candidate - value) <= bound - slack:
+        return None
+    while digits > 1:
+        shorter = float(f"{value:.{digits - 1}g}")
+        miss = abs(shorter - value)
+        if miss * (1.0 - 1e-15) > bound + slack:
+            return candidate
+        if not miss <= bound - slack:
+            return None
+        digits, candidate = digits - 1, shorter
+    return candidate
+
+
+_PLACES = math.ceil(-math.log10(2.0 * BOUND))  # 12: rounding there is within BOUND / 2
+
+
+def _searched(value: float, bound: float) -> float:
+    """``shortest`` by bisection over the digit count: its definition, where the fast path is unsure."""
     # The fewest digits that come within the bound, by bisection: rounding to one more digit
     # is never farther (the shorter decimal is one of its candidates), so "within" is monotone.
     low, high = 1, 17  # 17 digits always give the value back
