@@ -126,3 +126,12 @@ def test_stacked_inverse_is_one_pose_at_a_time_bit_for_bit():
             stacked = np.linalg.inv(a) @ b
             for i in range(k):
                 assert _bits(stacked[i]) == _bits(np.linalg.inv(a[i]) @ b[i])
+
+
+def test_stacked_dot_products_are_numpys_dot_bit_for_bit():
+    rng = np.random.default_rng(13)
+    for _ in range(500):
+        d = rng.standard_normal((int(rng.integers(1, 30)), 3)) * 10.0 ** rng.uniform(-6, 3)
+        d[rng.random(d.shape) < 0.1] = 0.0
+        stacked = (d[:, None, :] @ d[:, :, None])[:, 0, 0]
+        assert _bits(stacked) == _bits(np.array([np.dot(row, row) for row in d]))

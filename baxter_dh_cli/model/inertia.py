@@ -128,7 +128,7 @@ def _summed(
 
 def _parallel_axis(d: np.ndarray) -> np.ndarray:
     """d·d·E - d dᵀ for each row of ``d`` (k, 3), as ``Inertial._about`` forms it per body."""
-    dd = np.array([np.dot(row, row) for row in d])  # numpy's (BLAS's) dot, as _about's
+    dd = (d[:, None, :] @ d[:, :, None])[:, 0, 0]  # row @ column: numpy's dot per row, as _about's
     return dd[:, None, None] * _EYE3 - d[:, :, None] * d[:, None, :]
 
 
