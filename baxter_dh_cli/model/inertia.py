@@ -66,12 +66,70 @@ class Bodies:
 
 def link_inertial(link) -> Inertial | None:
     """A yourdfpy link's <inertial> in the link frame, or None where it has none."""
+    raw = _raw_inertial(link)
+    if raw is None:
+        return None
+    mass, origin, inertia = raw
+    return Inertial(mass, np.zeros(3), inertia).transformed(origin)
+
+
+def _raw_inertial(link) -> tuple[float, np.ndarray, np.ndarray] | None:
+    """A yourdfpy link's <inertial> as written: mass, origin, inertia about the origin."""
     inertial = link.inertial
     if inertial is None or inertial.mass is None:
         return None
     origin = urdf_origin(inertial)
     inertia = np.zeros((3, 3)) if inertial.inertia is None else np.asarray(inertial.inertia, dtype=float)
-    return Inertial(float(inertial.mass), np.zeros(3), inertia).transformed(origin)
+    return float(inertial.mass), origin, inertia
+
+
+def _transformed_all(r: np.ndarray, inertia: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``Inertial.transformed`` for a stack of bodies at once (centres (k, 3), inertias and poses
+    (k, 3, 3) and (k, 4, 4)): numpy's stacked matmul is its 3x3 one per item, so the same bits."""
+    rot = poses[:, :3, :3]
+    turned = rot @ inertia @ rot.transpose(0, 2, 1)
+    return (rot @ r[:, :, None])[:, :, 0] + poses[:, :3, 3], (turned + turned.transpose(0, 2, 1)) / 2.0
+
+
+def _summed(
+    n: int, owner: list[int], masses: list[float], r: np.ndarray, inertia: np.ndarray
+) -> list[Inertial]:
+    """Per body b < n, ``Inertial.zero() + ...`` over the links ``owner`` gives b, in their order
+    (masses, centres (k, 3), inertias (k, 3, 3)): the operations of ``Inertial.__add__`` in its
+    order, the same bits, with the parallel axis terms of all steps formed at once (a step's centre
+    of mass needs only the masses and centres before it)."""
+    total, com = [0.0] * n, [[0.0, 0.0, 0.0] for _ in range(n)]
+    before_m, before_r, after_r, reset = [], [], [], []
+    for body, mass, centre in zip(owner, masses, r.tolist(), strict=True):
+        now = total[body]
+        m = now + mass
+        before_m.append(now)
+        before_r.append(com[body])
+        if m == 0.0:  # Inertial.__add__ gives Inertial.zero()
+            total[body], com[body] = 0.0, [0.0, 0.0, 0.0]
+        else:  # (self.m * self.r + other.m * other.r) / m, elementwise as numpy does it
+            total[body] = m
+            com[body] = [(now * a + mass * b) / m for a, b in zip(com[body], centre, strict=True)]
+        reset.append(m == 0.0)
+        after_r.append(com[body])
+    point = np.array(after_r)
+    # _about(point) for the sum so far (its I added below, in order) and for each new body.
+    mine = np.array(before_m)[:, None, None] * _parallel_axis(np.array(before_r) - point)
+    theirs = inertia + np.array(masses)[:, None, None] * _parallel_axis(r - point)
+    summed = [np.zeros((3, 3)) for _ in range(n)]
+    for k, body in enumerate(owner):
+        summed[body] = np.zeros((3, 3)) if reset[k] else (summed[body] + mine[k]) + theirs[k]
+    out = [Inertial.zero() for _ in range(n)]
+    for body in range(n):
+        if total[body] != 0.0:
+            out[body] = Inertial(total[body], np.array(com[body]), summed[body])
+    return out
+
+
+def _parallel_axis(d: np.ndarray) -> np.ndarray:
+    """d·d·E - d dᵀ for each row of ``d`` (k, 3), as ``Inertial._about`` forms it per body."""
+    dd = (d[:, None, :] @ d[:, :, None])[:, 0, 0]  # row @ column: numpy's dot per row, as _about's
+    return dd[:, None, None] * _EYE3 - d[:, :, None] * d[:, None, :]
 
 
 def bodies(urdf, chain) -> Bodies:
@@ -98,14 +156,15 @@ def bodies(urdf, chain) -> Bodies:
             break
         start, start_pose = joint.parent, start_pose @ np.linalg.inv(urdf_origin(joint))
     stack = [(start, 0, start_pose)]
+    found: list[tuple[int, float, np.ndarray, np.ndarray, np.ndarray]] = []  # body, m, origin, I, pose
     while stack:
         name, body, pose = stack.pop()
         members[body].append(name)
-        inertial = link_inertial(by_link[name])
-        if inertial is None:
+        raw = _raw_inertial(by_link[name])
+        if raw is None:
             massless.append(name)
         else:
-            sums[body] = sums[body] + inertial.transformed(pose)
+            found.append((body, *raw, pose))
         for joint in tree.children[name]:
             origin = urdf_origin(joint)
             if joint.name in chain_joints:
@@ -124,6 +183,13 @@ def bodies(urdf, chain) -> Bodies:
                 notes.append(f"joint '{joint.name}' is {joint.type}: the links below it are left out")
                 continue
             stack.append((joint.child, body, pose @ origin))
+    if found:
+        # Each link's <inertial> into its link frame, then into its body's frame (link_inertial,
+        # then Inertial.transformed), all links at once; then summed in the walk's order.
+        _, masses, origins, inertias, poses = zip(*found, strict=True)
+        r, inertia = _transformed_all(np.zeros((len(found), 3)), np.array(inertias), np.array(origins))
+        r, inertia = _transformed_all(r, inertia, np.array(poses))
+        sums = _summed(n + 1, [entry[0] for entry in found], list(masses), r, inertia)
     for joint in chain.joints:
         if joint.mimic is not None:
             notes.append(
@@ -167,13 +233,18 @@ def in_dh_frames(chain, model, found: Bodies) -> tuple[Inertial, ...]:
     zero = np.zeros(n)
     urdf_frames = kinematics.chain_frames(chain, zero)
     dh_poses = kinematics.dh_frames(model, zero)
-    out = []
-    for i in range(n):
-        # child link of joint i at the zero pose = joint frame i after a zero motion
-        link_pose = urdf_frames[i]
-        to_dh = np.linalg.inv(dh_poses[i + 1]) @ link_pose
-        out.append(_written(found.links[i].transformed(to_dh)))
-    return tuple(out)
+    if n == 0:
+        return ()
+    # child link of joint i at the zero pose = joint frame i after a zero motion; all rows at once
+    # (numpy's stacked inv and matmul are its 4x4 ones per item: the same bits as row by row)
+    to_dh = np.linalg.inv(np.array(dh_poses[1 : n + 1])) @ np.array(urdf_frames[:n])
+    r, inertia = _transformed_all(
+        np.array([body.r for body in found.links]), np.array([body.I for body in found.links]), to_dh
+    )
+    return tuple(
+        _written(Inertial(body.m, r_i, inertia_i))
+        for body, r_i, inertia_i in zip(found.links, r, inertia, strict=True)
+    )
 
 
 def _written(body: Inertial) -> Inertial:
@@ -181,5 +252,9 @@ def _written(body: Inertial) -> Inertial:
     numbers.BOUND (0.05117, not 0.05117000000000001), the inertia symmetric."""
     from baxter_dh_cli.model import numbers
 
-    inertia = np.array([[numbers.shortest(body.I[min(a, b), max(a, b)]) for b in range(3)] for a in range(3)])
-    return Inertial(numbers.shortest(body.m), np.array([numbers.shortest(v) for v in body.r]), inertia)
+    # The upper triangle written once (6 numbers, not 9) and mirrored: the same values, fewer calls.
+    (xx, xy, xz), (_, yy, yz), (_, _, zz) = body.I.tolist()
+    xx, xy, xz, yy, yz, zz = (numbers.shortest(v) for v in (xx, xy, xz, yy, yz, zz))
+    inertia = np.array(((xx, xy, xz), (xy, yy, yz), (xz, yz, zz)))
+    com = np.array([numbers.shortest(v) for v in body.r.tolist()])
+    return Inertial(numbers.shortest(body.m), com, inertia)
