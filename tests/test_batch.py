@@ -108,6 +108,43 @@ def test_jobs_give_the_same_files(robots, tmp_path):
         assert (one / name).read_text() == (two / name).read_text()
 
 
+def test_jobs_default_starts_workers_only_for_a_batch_that_pays_for_them(monkeypatch):
+    """--jobs not given: a worker per CPU once each gets 8 files (on Linux), else this process."""
+    from baxter_dh_cli.batch import pool
+
+    monkeypatch.setattr(pool, "cpu_count", lambda: 2)
+    per = pool.AUTO_TASKS_PER_WORKER
+    assert [pool.worker_count(None, n) for n in (1, 2, 2 * per - 1)] == [1, 1, 1]
+    linux = pool.sys.platform.startswith("linux")
+    assert pool.worker_count(None, 2 * per) == (2 if linux else 1)
+    assert pool.worker_count(1, 100) == 1 and pool.worker_count(4, 100) == 2  # -j as given, capped
+    monkeypatch.setattr(pool, "cpu_count", lambda: 1)
+    assert pool.worker_count(None, 1000) == 1
+
+
+def test_a_large_batch_without_jobs_gives_the_files_of_one_process(tmp_path):
+    from baxter_dh_cli.batch import pool
+
+    inputs = tmp_path / "in"
+    inputs.mkdir()
+    files = 2 * pool.AUTO_TASKS_PER_WORKER
+    for i in range(files):
+        shutil.copy(THREE_LINK, inputs / f"robot_{i:02d}.urdf")
+    outs = {}
+    for label, extra in (("auto", []), ("one", ["-j", "1"])):
+        out = tmp_path / label
+        report = tmp_path / f"{label}.report.json"
+        r = run("convert", str(inputs), "--out-dir", str(out), "-f", "json", "--report", str(report), *extra)
+        assert r.exit_code == 0, r.stderr
+        outs[label] = (out, json.loads(report.read_text())["jobs"])
+    (auto, jobs), (one, single) = outs["auto"], outs["one"]
+    assert single == 1 and jobs == pool.worker_count(None, files)
+    names = sorted(p.name for p in one.iterdir())
+    assert len(names) == files and names == sorted(p.name for p in auto.iterdir())
+    for name in names:
+        assert (one / name).read_text() == (auto / name).read_text()
+
+
 def test_duplicate_output_names_are_refused(tmp_path):
     other = tmp_path / "copy"
     other.mkdir()

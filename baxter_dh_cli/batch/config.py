@@ -165,7 +165,7 @@ class Config:
     jobs: tuple[Job, ...]
     report: Path | None = None
     report_format: str = "json"
-    workers: int = 1
+    workers: int | None = None  # None: --jobs's default (pool.auto_jobs)
     notes: tuple[str, ...] = field(default=())
 
 
@@ -263,7 +263,7 @@ def _config(reader: _Reader, doc: dict) -> Config:
     report = Path(reader.resolved(top["report"])) if "report" in top else None
     out_dir = Path(reader.resolved(top["out_dir"]))
     return Config(
-        reader.path, out_dir, tuple(jobs), report, top.get("report_format", "json"), top.get("jobs", 1)
+        reader.path, out_dir, tuple(jobs), report, top.get("report_format", "json"), top.get("jobs")
     )
 
 

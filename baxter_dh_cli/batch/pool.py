@@ -33,8 +33,25 @@ def cpu_count() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def worker_count(jobs: int, tasks: int) -> int:
-    """``--jobs`` capped at the number of CPUs and of tasks (at least 1)."""
+# --jobs not given: a worker per CPU once each would have this many files (below that, the
+# workers' start costs more than they save), where workers are forked: on Linux. macOS and
+# Windows convert in this process unless --jobs asks for workers.
+AUTO_TASKS_PER_WORKER = 8
+
+
+def auto_jobs(tasks: int) -> int:
+    """The default of ``--jobs``: one worker per CPU for a batch of at least
+    ``AUTO_TASKS_PER_WORKER`` files per CPU on Linux, else 1 (this process)."""
+    n = cpu_count()
+    if not sys.platform.startswith("linux") or n < 2 or tasks < AUTO_TASKS_PER_WORKER * n:
+        return 1
+    return n
+
+
+def worker_count(jobs: int | None, tasks: int) -> int:
+    """``--jobs`` (None: ``auto_jobs``) capped at the number of CPUs and of tasks (at least 1)."""
+    if jobs is None:
+        jobs = auto_jobs(tasks)
     return max(1, min(jobs, cpu_count(), tasks))
 
 
@@ -81,7 +98,7 @@ class Pool:
     imports, every worker has without importing it again.
     """
 
-    def __init__(self, fn, jobs: int, tasks: int, note=None, prepare=None):
+    def __init__(self, fn, jobs: int | None, tasks: int, note=None, prepare=None):
         self.fn, self.n, self.note, self.prepare = fn, worker_count(jobs, tasks), note, prepare
         self.workers: list[_Worker] = []
 
@@ -134,7 +151,7 @@ class Pool:
         return results
 
 
-def run(fn, items: list, jobs: int, done=None, note=None, prepare=None) -> list:
+def run(fn, items: list, jobs: int | None, done=None, note=None, prepare=None) -> list:
     """``Pool(fn, jobs, len(items), note, prepare).map(items, done)``, the workers ended on return."""
     with Pool(fn, jobs, len(items), note, prepare) as pool:
         return pool.map(items, done)

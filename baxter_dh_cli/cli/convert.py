@@ -102,8 +102,14 @@ def convert(
         help="Batch: the robots, chains and options from a TOML file, or a pyproject.toml's "
         "[tool.baxter-dh] (docs/usage.md); with --check, --report, --jobs, -q, -v only.",
     ),
-    jobs: int = typer.Option(
-        1, "--jobs", "-j", min=1, help="Batch: convert in up to this many processes (at most one per CPU)."
+    jobs: int | None = typer.Option(
+        None,
+        "--jobs",
+        "-j",
+        min=1,
+        help="Batch: convert in up to this many processes (at most one per CPU). Default: one per "
+        "CPU for 8 files a CPU or more (Linux), else 1.",
+        show_default=False,
     ),
     check: bool = typer.Option(
         False,
@@ -226,7 +232,7 @@ def convert(
         ("--report", report),
         ("--report-format", report_format != "json"),
         ("--check", check),
-        ("--jobs", jobs > 1),
+        ("--jobs", (jobs or 1) > 1),
     ):
         if used:
             raise _usage(f"{flag} needs --out-dir")
@@ -270,7 +276,7 @@ def _given(ctx: typer.Context, name: str) -> bool:
     return source is not None and source.name == "COMMANDLINE"
 
 
-def _run_config(ctx: typer.Context, config: str, report, report_format: str, jobs: int, check, quiet):
+def _run_config(ctx: typer.Context, config: str, report, report_format: str, jobs: int | None, check, quiet):
     """--config FILE: the file's robots as one batch; exits with the batch's code."""
     from baxter_dh_cli.errors import ConversionError
 
