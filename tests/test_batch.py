@@ -120,6 +120,10 @@ def test_jobs_default_starts_workers_only_for_a_batch_that_pays_for_them(monkeyp
     assert pool.worker_count(1, 100) == 1 and pool.worker_count(4, 100) == 2  # -j as given, capped
     monkeypatch.setattr(pool, "cpu_count", lambda: 1)
     assert pool.worker_count(None, 1000) == 1
+    # --help and the docs say the same threshold (the CLI does not import pool to read it)
+    help_text = " ".join(run("convert", "--help").stdout.split())
+    docs = " ".join((FIXTURES.parent / "docs" / "ci.md").read_text(encoding="utf-8").split())
+    assert f"for {per} files a CPU or more" in help_text and f"at least {per} files per CPU" in docs
 
 
 def test_a_large_batch_without_jobs_gives_the_files_of_one_process(tmp_path):

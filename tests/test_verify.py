@@ -111,3 +111,22 @@ def test_limits_beyond_the_span_are_sampled_within_them(tmp_path, lower, upper):
     assert lower <= lo < hi <= upper and hi - lo == min(upper - lower, verify.REVOLUTE_SPAN)
     q = verify.configurations(conv.chain, 500)[1:, 0]
     assert lower <= q.min() and q.max() <= upper
+
+
+def test_the_pass_verifies_the_configurations_that_configurations_draws(monkeypatch):
+    """Issue 21's guarantee: drawn block by block into reused buffers, the configurations
+    verified are ``configurations(chain, samples, seed)``, bit for bit, across block edges."""
+    conv = api.convert(chain="left", samples=10)
+    seen: list[np.ndarray] = []
+    real = verify._errors
+
+    def recorded(chains, model, q, *args, **kwargs):
+        seen.append(np.array(q, copy=True))
+        return real(chains, model, q, *args, **kwargs)
+
+    monkeypatch.setattr(verify, "_errors", recorded)
+    samples = 2 * verify.BLOCK + 17
+    verify.check_each([conv.chain, conv.idealisation.written_chain], conv.model, samples=samples, seed=3)
+    assert [len(q) for q in seen] == [verify.BLOCK, verify.BLOCK, 18]
+    expected = verify.configurations(conv.chain, samples, seed=3)
+    assert np.array_equal(np.concatenate(seen), expected)
