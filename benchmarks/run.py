@@ -3,8 +3,10 @@
     python benchmarks/run.py            # every benchmark, 7 rounds each
     python benchmarks/run.py --rounds 5 --only convert help
 
-Every figure is a ratio of whole processes measured in the same run on this machine,
-alternating the two commands of a pair, medians over the rounds. Prints each ratio beside its
+Every figure compares whole processes measured in the same run on this machine, the two
+commands of a pair run one after the other in each round: the median over the rounds of their
+ratio (the verification: of the seconds its samples add, by the tool's own clock, over
+pinocchio's loop). Prints each ratio beside its
 target and exits 1 where one is missed (0 with --report-only). Needs pinocchio (pip install pin)
 for the FK benchmark.
 Not part of the test suite: timings belong here, not in tests.
@@ -61,15 +63,35 @@ def peak_rss_kb(cmd: list[str]) -> int:
     return int(out.stdout.strip())
 
 
-def alternate(cmds: dict[str, list[str]], rounds: int) -> dict[str, float]:
-    """Median wall time of each command, the commands run in turn, one warm-up round first."""
+def alternate(cmds: dict[str, list[str]], rounds: int) -> dict[str, list[float]]:
+    """Each command's time in every round, the commands run in turn, one warm-up round first."""
     times: dict[str, list[float]] = {name: [] for name in cmds}
     for cmd in cmds.values():
         wall(cmd)  # warm the file cache and the bytecode
     for _ in range(rounds):
         for name, cmd in cmds.items():
             times[name].append(wall(cmd))
+    return times
+
+
+def medians(times: dict[str, list[float]]) -> dict[str, float]:
+    """The median of each command's times: what the details show."""
     return {name: statistics.median(values) for name, values in times.items()}
+
+
+# A figure compares two commands run one after the other in each round: the median of the
+# rounds' ratios (or differences), not the ratio of two medians. This machine's speed drifts
+# by tens of percent over seconds (a neighbour's load, the host); two runs a second apart
+# share its state, so each round's ratio cancels most of it, and the median drops the rounds
+# that straddle a change.
+def paired_ratio(times: dict[str, list[float]], top: str, bottom: str) -> float:
+    """The median over the rounds of ``top``'s time / ``bottom``'s."""
+    return statistics.median(a / b for a, b in zip(times[top], times[bottom], strict=True))
+
+
+def paired_difference(times: dict[str, list[float]], top: str, bottom: str) -> float:
+    """The median over the rounds of ``top``'s time - ``bottom``'s (seconds)."""
+    return statistics.median(a - b for a, b in zip(times[top], times[bottom], strict=True))
 
 
 def baxter_urdf(folder: Path, copies: int) -> list[Path]:
@@ -202,7 +224,7 @@ def bench_convert(rounds: int) -> list[tuple]:
         },
         rounds,
     )
-    return [("convert", t["convert"] / t["imports"], t)]
+    return [("convert", paired_ratio(t, "convert", "imports"), medians(t))]
 
 
 @job("help")
@@ -215,7 +237,11 @@ def bench_help(rounds: int) -> list[tuple]:
         },
         rounds,
     )
-    return [("help", t["help"] / t["typer"], t), ("version", t["version"] / t["typer"], t)]
+    shown = medians(t)
+    return [
+        ("help", paired_ratio(t, "help", "typer"), shown),
+        ("version", paired_ratio(t, "version", "typer"), shown),
+    ]
 
 
 @job("batch")
@@ -229,9 +255,10 @@ def bench_batch(rounds: int) -> list[tuple]:
         },
         rounds,
     )
+    shown: dict = medians(t)
     # What each file costs once the process has started (the issue's "≤ 8 ms a file").
-    t["per file after start-up (ms)"] = (t["50 files"] - t["1 file"]) / 49 * 1e3
-    return [("batch", t["50 files"] / t["1 file"], t)]
+    shown["per file after start-up (ms)"] = paired_difference(t, "50 files", "1 file") / 49 * 1e3
+    return [("batch", paired_ratio(t, "50 files", "1 file"), shown)]
 
 
 @job("check")
@@ -246,26 +273,55 @@ def bench_check(rounds: int) -> list[tuple]:
         },
         rounds,
     )
-    return [("check", t["--check (50 files)"] / t["write (50 files)"], t)]
+    return [("check", paired_ratio(t, "--check (50 files)", "write (50 files)"), medians(t))]
+
+
+def chain_seconds(report: Path) -> float:
+    """The seconds the tool spent on its one chain once the file was read and parsed (solve,
+    verification, mass properties, export), from its --report: reading it includes the first
+    import of yourdfpy, ~0.8 s varying by ±0.05 s, and does not depend on the samples."""
+    (record,) = json.loads(report.read_text())["records"]
+    t = record["timings"]
+    return float(t["total"] - t["load"] - t["parse"])
 
 
 @job("verify")
 def bench_verify(rounds: int) -> list[tuple]:
-    t = alternate(
-        {
-            "100000 samples": TOOL + ["convert", "-f", "json", "-q", "--samples", "100000"],
-            "10 samples": TOOL + ["convert", "-f", "json", "-q", "--samples", "10"],
-        },
-        rounds,
-    )
-    loops = []
+    """The seconds that 100,000 configurations add to a conversion, over pinocchio's loop.
+
+    Each round runs the conversion of one Baxter file with 100,000 and with 10 samples, as
+    whole processes, and pinocchio's loop over the same 100,000 configurations. The tool's own
+    clock around the file's whole conversion (``--report``'s "total": load, parse, solve,
+    verification, export) gives the difference, as pinocchio's clock around its loop gives its
+    time: a 60 ms signal, which two process times (~1.2 s each, varying by ±0.05 s from one
+    start to the next) would bury. The processes' medians are shown beside it.
+    """
+    f = folders()
+    one = f.baxters(1)
+    reports = {n: f.root / f"verify-{n}.json" for n in (100_000, 10)}
+    cmds = {
+        f"{n} samples": batch_command(
+            one, f.empty(f"out_verify_{n}"), "--samples", str(n), "--report", str(path)
+        )
+        for n, path in reports.items()
+    }
+    loop = [PY, "-c", PINOCCHIO_LOOP, "100000", CLOCK["mode"]]
+    for cmd in cmds.values():
+        wall(cmd)  # warm the file cache and the bytecode
+    times: dict[str, list[float]] = {name: [] for name in cmds}
+    inside: dict[int, list[float]] = {n: [] for n in reports}
+    loops, ratios = [], []
     for _ in range(rounds):
-        loop = [PY, "-c", PINOCCHIO_LOOP, "100000", CLOCK["mode"]]
+        for (name, cmd), (n, path) in zip(cmds.items(), reports.items(), strict=True):
+            times[name].append(wall(cmd))
+            inside[n].append(chain_seconds(path))
         out = subprocess.run(loop, capture_output=True, text=True, check=True)
         loops.append(float(out.stdout.strip()))
-    pin_loop = statistics.median(loops)
-    t["pinocchio loop"] = pin_loop
-    ours = t["100000 samples"] - t["10 samples"]
+        ratios.append((inside[100_000][-1] - inside[10][-1]) / loops[-1])
+    shown: dict = medians(times)
+    shown["chain, 100000 samples (tool's clock)"] = statistics.median(inside[100_000])
+    shown["chain, 10 samples (tool's clock)"] = statistics.median(inside[10])
+    shown["pinocchio loop"] = statistics.median(loops)
     rss_big = statistics.median(
         peak_rss_kb(TOOL + ["convert", "-f", "json", "-q", "--samples", "100000"]) for _ in range(3)
     )
@@ -273,7 +329,7 @@ def bench_verify(rounds: int) -> list[tuple]:
         peak_rss_kb(TOOL + ["convert", "-f", "json", "-q", "--samples", "10"]) for _ in range(3)
     )
     mem = {"100000 samples (KB)": rss_big, "10 samples (KB)": rss_small}
-    return [("verify", ours / pin_loop, t), ("memory", rss_big / rss_small, mem)]
+    return [("verify", statistics.median(ratios), shown), ("memory", rss_big / rss_small, mem)]
 
 
 @job("config")
@@ -289,7 +345,7 @@ def bench_config(rounds: int) -> list[tuple]:
         },
         rounds,
     )
-    return [("config", t["--config (50 files)"] / t["batch (50 files)"], t)]
+    return [("config", paired_ratio(t, "--config (50 files)", "batch (50 files)"), medians(t))]
 
 
 @job("calibrate")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -185,6 +186,83 @@ def test_check_keeps_committed_files_in_step(tmp_path):
     (out / "three_link.m").unlink()
     r = run("convert", str(THREE_LINK), "--out-dir", str(out), "-f", "rtb-matlab", "--check")
     assert r.exit_code == 1 and "missing" in r.stderr
+
+
+def test_check_in_workers_says_what_one_process_says(tmp_path):
+    """--check's tasks compare their outputs where they run (in the workers): the statuses,
+    exit code and lines about each committed file are those of a check in this process."""
+    inputs, out = tmp_path / "in", tmp_path / "models"
+    inputs.mkdir()
+    for i in range(6):
+        shutil.copy(THREE_LINK, inputs / f"robot_{i}.urdf")
+    assert run("convert", str(inputs), "--out-dir", str(out), "-f", "json", "-f", "csv").exit_code == 0
+    doc = json.loads((out / "robot_1.json").read_text())
+    doc["joints"][0]["d"] += 1e-3  # a real difference
+    (out / "robot_1.json").write_text(json.dumps(doc, indent=2))
+    doc = json.loads((out / "robot_2.json").read_text())
+    doc["joints"][0]["d"] += 1e-12  # below the tolerance: no difference
+    (out / "robot_2.json").write_text(json.dumps(doc, indent=2))
+    (out / "robot_3.csv").unlink()
+    (out / "robot_4.json").write_bytes(b"\xff\xfe not text")
+    found = {}
+    for jobs in ("1", "2"):
+        report = tmp_path / f"check-{jobs}.json"
+        r = run(
+            "convert",
+            str(inputs),
+            "--out-dir",
+            str(out),
+            "-f",
+            "json",
+            "-f",
+            "csv",
+            "--check",
+            "-j",
+            jobs,
+            "--report",
+            str(report),
+        )
+        doc = json.loads(report.read_text())
+        assert doc["jobs"] == int(jobs)
+        statuses = {Path(x["file"]).name: x["status"] for x in doc["records"]}
+        said = sorted(line for line in r.stderr.splitlines() if "│" not in line)  # the table has timings
+        found[jobs] = (r.exit_code, statuses, said)
+    assert found["1"] == found["2"]
+    code, statuses, said = found["2"]
+    assert code == 1
+    text = "\n".join(said)
+    assert "robot_1.json (committed)" in text and "robot_3.csv: missing" in text and "not UTF-8" in text
+    assert statuses == {
+        "robot_0.urdf": "unchanged",
+        "robot_1.urdf": "differs",
+        "robot_2.urdf": "unchanged",
+        "robot_3.urdf": "differs",
+        "robot_4.urdf": "differs",
+        "robot_5.urdf": "unchanged",
+    }
+
+
+def test_a_task_compares_its_outputs_with_the_committed_ones(tmp_path):
+    """batch.run: with Options.committed, a task's record holds each output's comparison with
+    its committed file; a file it cannot read as text is left to the parent."""
+    from dataclasses import replace
+
+    from baxter_dh_cli.batch import run as batch
+
+    out = tmp_path / "models"
+    assert run("convert", str(THREE_LINK), "--out-dir", str(out), "-f", "json", "-f", "csv").exit_code == 0
+    options = batch.with_command(replace(batch.Options(formats=("json", "csv")), committed=str(out)))
+    (record,) = batch.convert_file(str(THREE_LINK), options)
+    assert set(record.compared) == {"json", "csv"}
+    assert not any(c.differs for c in record.compared.values())
+    doc = json.loads((out / "three_link.json").read_text())
+    doc["joints"][0]["a"] += 1e-3
+    (out / "three_link.json").write_text(json.dumps(doc, indent=2))
+    (out / "three_link.csv").write_bytes(b"\xff")
+    (record,) = batch.convert_file(str(THREE_LINK), options)
+    assert set(record.compared) == {"json"} and record.compared["json"].differs
+    (record,) = batch.convert_file(str(THREE_LINK), replace(options, committed=None))
+    assert record.compared == {}
 
 
 def test_batch_usage_errors(tmp_path):

@@ -35,6 +35,9 @@ class Options:
     command: str | None = None
     check: bool = False  # --check: also render each output in the other placement, to tell
     name: str | None = None  # the outputs' stem instead of the input's (a config's robot name)
+    # --check: the out-dir whose committed outputs each task compares its own with, where it
+    # runs (in a worker, beside the others' work, not one by one in the parent afterwards)
+    committed: str | None = None
 
     @property
     def sandbox(self) -> Sandbox:
@@ -71,6 +74,9 @@ class Record:
     )  # --check: what differs, line by line (not in the report)
     notices: list[str] = field(default_factory=list)  # rounded angles made exact (api.Conversion.notices)
     idealisation: dict | None = None  # as the JSON output's (export.to_json.idealisation)
+    # --check: format -> the committed output against this text (drift.Comparison), where the
+    # task read it as text; the parent reads it again only where it differs (not in the report)
+    compared: dict = field(default_factory=dict)
 
     def as_report(self) -> dict:
         return {
@@ -266,6 +272,8 @@ def _convert_chain(path, source, urdf, selection, options: Options, timings, des
                 continue
             record.outputs[fmt] = target
         timings["render"] = time.perf_counter() - t
+        if options.committed is not None:
+            _compare_committed(record, options.committed, options.request.tolerance)
         if not record.outputs:
             record.status = "skipped"
             record.error = "no format asked for can express this chain: " + "; ".join(
@@ -282,6 +290,20 @@ def _convert_chain(path, source, urdf, selection, options: Options, timings, des
         record.texts.clear()
         record.outputs.clear()
     return record
+
+
+def _compare_committed(record: Record, folder: str, tolerance: float) -> None:
+    """--check: each output against its committed file, into ``record.compared``; one that is
+    missing or cannot be read as text is left to the parent, which says why."""
+    from baxter_dh_cli.analysis import drift
+
+    for fmt, name in record.outputs.items():
+        try:
+            committed = outdir.read_committed(folder, name)
+        except ConversionError:
+            continue
+        if committed is not None:
+            record.compared[fmt] = drift.compare(committed, record.texts[fmt], tolerance, fmt)
 
 
 def other_placement(record: Record, options: Options) -> dict[str, tuple[str, str]]:

@@ -61,6 +61,8 @@ def _run_plan(plan, folder: Path, report_path, report_format, jobs, check, quiet
         _line(err, f"error: {e}")
         return 1
     jobs = pool.worker_count(jobs, len(plan))
+    if check:  # each task compares its outputs where it runs
+        plan = _committed_in(plan, folder)
     results = _run(plan, jobs, err)
     records = [record for record, _ in results]
     if report_path:
@@ -104,6 +106,20 @@ def _run_plan(plan, folder: Path, report_path, report_format, jobs, check, quiet
     if statuses - {"ok", "unchanged", "skipped"} == {"verification-failed"}:
         return 3
     return 1
+
+
+def _committed_in(plan, folder: Path):
+    """The plan with each task's options naming ``folder`` as the committed outputs' (the same
+    options object for the tasks that shared one)."""
+    from dataclasses import replace
+
+    made: dict[int, object] = {}
+    out = []
+    for path, searched, options in plan:
+        if id(options) not in made:
+            made[id(options)] = replace(options, committed=str(folder))
+        out.append((path, searched, made[id(options)]))
+    return out
 
 
 def _report_clash(report_path, folder: Path, records) -> str | None:
@@ -190,17 +206,19 @@ def _check_one(record, folder: Path, name: str, fmt: str, text: str, options, er
     """Compare one committed output with the regenerated text (``--check``)."""
     tolerance = options.request.tolerance
     target = folder / name
-    try:
-        committed = outdir.read_committed(folder, name)
-    except outdir.NotText as e:  # a committed file no run of the tool writes: a difference
-        _differs(record, target, " (not UTF-8)")
-        _said(record, err, str(e))
-        return
-    if committed is None:
-        _differs(record, target, " (missing)")
-        _said(record, err, f"{target}: missing")
-        return
-    found = drift.compare(committed, text, tolerance, fmt)
+    found = record.compared.get(fmt)  # compared where the task ran, the usual case
+    if found is None or found.differs:  # read here: to say why, or to show what differs
+        try:
+            committed = outdir.read_committed(folder, name)
+        except outdir.NotText as e:  # a committed file no run of the tool writes: a difference
+            _differs(record, target, " (not UTF-8)")
+            _said(record, err, str(e))
+            return
+        if committed is None:
+            _differs(record, target, " (missing)")
+            _said(record, err, f"{target}: missing")
+            return
+        found = drift.compare(committed, text, tolerance, fmt)
     if found.provenance:  # recorded either way; "not a difference" only where it is not one
         record.provenance_changed[name] = found.provenance
         if not found.differs:
