@@ -169,3 +169,28 @@ def test_cross_is_numpys_bit_for_bit():
             a, b = rng.normal(size=3) * scale, rng.normal(size=3)
             assert np.array_equal(tf.cross(a, b), np.cross(a, b))
     assert np.array_equal(tf.cross([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]), [0.0, 0.0, 1.0])
+
+
+def test_norm_is_numpys_bit_for_bit():
+    """tf.norm replaces np.linalg.norm(v) in the model (axes, offsets, feet of normals): the same
+    floats, not merely close ones, so no table changes; and the same type (a numpy float: a
+    division by a zero norm stays numpy's inf or nan, never ZeroDivisionError)."""
+    rng = np.random.default_rng(RNG_SEED)
+    for scale in (1e-300, 1e-9, 1.0, 1e6, 1e300):
+        for size in (2, 3, 4, 9):
+            for _ in range(500):
+                v = rng.normal(size=size) * scale
+                with np.errstate(over="ignore"):  # 1e300: both overflow to inf
+                    got, expected = tf.norm(v), np.linalg.norm(v)
+                assert got == expected or (np.isnan(got) and np.isnan(expected))
+    for v in (
+        [3, 4],
+        (0.0, 0.0, 0.0),
+        np.eye(3),
+        np.arange(12.0).reshape(3, 4)[:, 1:],
+        [np.inf, 1.0],
+        [np.nan],
+    ):
+        got, expected = tf.norm(v), np.linalg.norm(v)
+        assert got == expected or (np.isnan(got) and np.isnan(expected))
+        assert type(got) is type(expected) is np.float64

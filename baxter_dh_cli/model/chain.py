@@ -320,7 +320,7 @@ def extract(urdf, base: str | None = None, tip: str | None = None, ideal=None, f
                 f"another with --base/--tip)"
             )
         axis = np.asarray(j.axis, dtype=float)  # yourdfpy gives 1 0 0 where <axis> is missing
-        axis = axis / np.linalg.norm(axis)
+        axis = axis / tf.norm(axis)
         if ideal is not None:
             axis = ideal.axis(j, axis)
         mimic = mimic_of(tree, j, in_chain)

@@ -35,8 +35,8 @@ class IllConditioned:
 
 def size(chain: Chain) -> float:
     """The chain's size (m): its joint offsets and tail, at least 1 mm."""
-    total = sum(float(np.linalg.norm(j.origin[:3, 3])) for j in chain.joints)
-    return max(total + float(np.linalg.norm(chain.tail[:3, 3])), 1e-3)
+    total = sum(float(tf.norm(j.origin[:3, 3])) for j in chain.joints)
+    return max(total + float(tf.norm(chain.tail[:3, 3])), 1e-3)
 
 
 def ill_conditioned(chain: Chain, model: dh.DHModel) -> tuple[IllConditioned, ...]:
@@ -44,9 +44,7 @@ def ill_conditioned(chain: Chain, model: dh.DHModel) -> tuple[IllConditioned, ..
     joints, where the table's d (or prismatic offset) is longer than the chain, too."""
     frames = kinematics.chain_frames(chain, np.zeros(len(chain.joints)))
     points = [f[:3, 3] for f in frames[:-1]]
-    axes = [
-        f[:3, :3] @ j.axis / np.linalg.norm(j.axis) for f, j in zip(frames[:-1], chain.joints, strict=True)
-    ]
+    axes = [f[:3, :3] @ j.axis / tf.norm(j.axis) for f, j in zip(frames[:-1], chain.joints, strict=True)]
     limit = size(chain)
     found = []
     for k in range(len(chain.joints) - 1):
@@ -54,11 +52,11 @@ def ill_conditioned(chain: Chain, model: dh.DHModel) -> tuple[IllConditioned, ..
         long = max(abs(r.d if r.type == "revolute" else r.offset) for r in rows)
         if long <= limit:  # the usual case, read off the table: no geometry needed
             continue
-        s = float(np.linalg.norm(tf.cross(axes[k], axes[k + 1])))
+        s = float(tf.norm(tf.cross(axes[k], axes[k + 1])))
         if s <= dh.PARALLEL_TOL:
             continue
         foot_a, foot_b, _, _ = dh._feet(points[k], axes[k], points[k + 1], axes[k + 1])
-        far = max(float(np.linalg.norm(foot_a - points[k])), float(np.linalg.norm(foot_b - points[k + 1])))
+        far = max(float(tf.norm(foot_a - points[k])), float(tf.norm(foot_b - points[k + 1])))
         if far <= limit:
             continue
         angle = math.asin(min(s, 1.0))

@@ -287,10 +287,10 @@ def _base_frame0(p1, u1, pose) -> np.ndarray | None:
     """A link's frame (``pose`` in the base link), made exact on axis 1, where axis 1 is (very
     nearly) its z axis."""
     z, o = pose[:3, 2], pose[:3, 3]
-    if np.dot(u1, z) <= 0 or np.linalg.norm(tf.cross(u1, z)) > BASE_AXIS_TOL:
+    if np.dot(u1, z) <= 0 or tf.norm(tf.cross(u1, z)) > BASE_AXIS_TOL:
         return None
     off = (o - p1) - np.dot(o - p1, u1) * u1  # from axis 1 to the link's origin
-    if np.linalg.norm(off) > BASE_AXIS_TOL * max(1.0, float(np.linalg.norm(p1)), float(np.linalg.norm(o))):
+    if tf.norm(off) > BASE_AXIS_TOL * max(1.0, float(tf.norm(p1)), float(tf.norm(o))):
         return None
     return _frame(o - off, u1, pose[:3, 0])
 
@@ -349,14 +349,14 @@ def _least_offsets(
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v)
+    return v / tf.norm(v)
 
 
 def _perpendicular(x: np.ndarray, z: np.ndarray, fallbacks=()) -> np.ndarray:
     """x made perpendicular to unit z; the first fallback that is not parallel to z if x is."""
     for candidate in (x, *fallbacks):
         p = candidate - np.dot(candidate, z) * z
-        norm = np.linalg.norm(p)
+        norm = tf.norm(p)
         if norm > 1e-6:
             return p / norm
     raise DHError("internal: no direction perpendicular to the axis")  # unreachable for a frame
@@ -410,34 +410,34 @@ def _reach(points, tip) -> float:
     rounding of a far common normal, and how far from the tip frame n may be put.
     """
     path = [*points, tip[:3, 3]]
-    return max(1.0, sum(float(np.linalg.norm(q - p)) for p, q in zip(path, path[1:], strict=False)))
+    return max(1.0, sum(float(tf.norm(q - p)) for p, q in zip(path, path[1:], strict=False)))
 
 
 def _normal_direction(w, n, dist):
     """x of a common normal: along B - A, or along u × v where the lines (nearly) meet."""
-    return w / dist if dist > INTERSECT_TOL else n / np.linalg.norm(n)
+    return w / dist if dist > INTERSECT_TOL else n / tf.norm(n)
 
 
 def _common_normal(p, u, q, v, ref, x_prev, reach=1.0):
     """(A on L1, B on L2, x) for lines L1 = (p, u), L2 = (q, v); ref is L1's current origin."""
-    s = np.linalg.norm(tf.cross(u, v))
+    s = tf.norm(tf.cross(u, v))
     # Where a parallel normal would go: through ref (d = 0 on the row), unless ref lies out
     # on a far normal, beyond the chain's reach of L2's joint: then level with that joint, so
     # the long way back runs along the exact axis and a dropped angle has a short lever.
     back = q - ref
-    start = ref if np.linalg.norm(back) <= reach else ref + np.dot(back, u) * u
+    start = ref if tf.norm(back) <= reach else ref + np.dot(back, u) * u
     if s > PARALLEL_TOL:
         foot_a, foot_b, w, n = _feet(p, u, q, v)
         # Nearly parallel lines can meet their common normal very far away; the rows then
         # carry d of that size, whose rounding (ROUNDING per metre) may cost more than
         # treating the lines as parallel, which drops the angle s over its lever.
-        far = max(np.linalg.norm(foot_a - ref), np.linalg.norm(foot_b - q))
-        dropped = s * (reach + np.linalg.norm(q - start)) + ROUNDING * np.linalg.norm(start - ref)
+        far = max(tf.norm(foot_a - ref), tf.norm(foot_b - q))
+        dropped = s * (reach + tf.norm(q - start)) + ROUNDING * tf.norm(start - ref)
         if s > NEAR_PARALLEL_TOL or far * ROUNDING <= dropped:
-            return foot_a, foot_b, _normal_direction(w, n, np.linalg.norm(w))
+            return foot_a, foot_b, _normal_direction(w, n, tf.norm(w))
     # Parallel: the normal through start.
     w = (q - start) - np.dot(q - start, v) * v
-    dist = np.linalg.norm(w)
+    dist = tf.norm(w)
     x = w / dist if dist > COINCIDENT_TOL else _perpendicular(x_prev, v, fallbacks=(tf.cross(v, x_prev),))
     return start, start + w, x
 
@@ -445,12 +445,12 @@ def _common_normal(p, u, q, v, ref, x_prev, reach=1.0):
 def _last_standard(p, u, origin_prev, x_prev, tip, reach=1.0):
     """Frame n of standard DH: its z on the tip's z line where DH allows, x ⟂ the last axis."""
     P, X, Z = tip[:3, 3], tip[:3, 0], tip[:3, 2]
-    if np.linalg.norm(tf.cross(u, Z)) > PARALLEL_TOL:
+    if tf.norm(tf.cross(u, Z)) > PARALLEL_TOL:
         foot_a, foot_b, w, n = _feet(p, u, P, Z)
         # The tip's z line, unless it meets the last axis's normal farther than the chain's
         # reach from the tip (nearly parallel): then d and the tool would be that long.
-        if np.linalg.norm(foot_b - P) <= reach:
-            dist = np.linalg.norm(w)
+        if tf.norm(foot_b - P) <= reach:
+            dist = tf.norm(w)
             x = _normal_direction(w, n, dist)
             if dist <= INTERSECT_TOL and np.dot(x, X) < 0:
                 x = -x  # intersecting: of the two normals, the one along the tip's x
@@ -459,7 +459,7 @@ def _last_standard(p, u, origin_prev, x_prev, tip, reach=1.0):
     # the tool carries the small angle exactly.
     z = u if np.dot(u, Z) > 0 else -u
     w = (P - origin_prev) - np.dot(P - origin_prev, u) * u
-    dist = np.linalg.norm(w)
+    dist = tf.norm(w)
     if dist > INTERSECT_TOL:
         return _frame(P, z, w / dist)  # origin at the tip, x along the normal from the axis
     # Tip on the axis: x along the tip's x; the off-axis residual (<= INTERSECT_TOL) stays

@@ -156,7 +156,7 @@ class Rounding:
         if not small.any() or small.all():
             return axis
         snapped = np.where(small, 0.0, axis)
-        return snapped / np.linalg.norm(snapped)
+        return snapped / tf.norm(snapped)
 
 
 def _as4(r: np.ndarray) -> np.ndarray:
@@ -217,8 +217,8 @@ def extent(chain) -> float:
     """The chain's size (m): its joint offsets and tail, plus each prismatic joint's travel."""
     from baxter_dh_cli.model.verify import sample_ranges
 
-    size = sum(float(np.linalg.norm(j.origin[:3, 3])) for j in chain.joints)
-    size += float(np.linalg.norm(chain.tail[:3, 3]))
+    size = sum(float(tf.norm(j.origin[:3, 3])) for j in chain.joints)
+    size += float(tf.norm(chain.tail[:3, 3]))
     ranges = dict(zip(chain.variables, sample_ranges(chain), strict=True))
     for j in chain.joints:
         if j.type == "prismatic" and j.name in ranges:

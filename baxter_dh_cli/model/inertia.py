@@ -221,7 +221,7 @@ def _motion(joint, value: float) -> np.ndarray:
     from baxter_dh_cli.model import transforms as tf
 
     axis = np.asarray(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float)
-    axis = axis / np.linalg.norm(axis)
+    axis = axis / tf.norm(axis)
     if joint.type == "prismatic":
         return tf.axis_translation(axis, value)
     return tf.axis_rotation(axis, value)

@@ -99,7 +99,7 @@ def _z_to(u) -> np.ndarray:
     u = np.asarray(u, dtype=float)
     helper = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     x = tf.cross(helper, u)
-    x /= np.linalg.norm(x)
+    x /= tf.norm(x)
     y = tf.cross(u, x)
     q = np.eye(4)
     q[:3, 0], q[:3, 1], q[:3, 2] = x, y, u

@@ -105,7 +105,7 @@ def written(model, bound: float = BOUND):
     # An angle written ε off turns the rest of the chain by ε: over a lever of the chain's lengths
     # (a km-long normal of nearly parallel axes kept --exact), so angles get the bound per metre.
     lever = sum(abs(r.d) + abs(r.a) + (abs(r.offset) if r.type == "prismatic" else 0.0) for r in model.rows)
-    lever += float(np.linalg.norm(model.base[:3, 3]) + np.linalg.norm(model.tool[:3, 3]))
+    lever += float(tf.norm(model.base[:3, 3]) + tf.norm(model.tool[:3, 3]))
     turn = bound / max(1.0, lever)
     rows = []
     for row in model.rows:

@@ -24,6 +24,14 @@ def cross(a, b) -> np.ndarray:
     return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
 
 
+def norm(v) -> np.floating:
+    """|v|, the Euclidean norm of a vector (or of a matrix's entries): what np.linalg.norm(v)
+    gives bit for bit (it computes sqrt(v·v) too), without its checks and dispatch (~4x its
+    cost on a 3-vector; the solver takes a hundred or more per conversion)."""
+    flat = np.asarray(v, dtype=float).ravel()
+    return np.sqrt(flat.dot(flat))
+
+
 def rotx(angle) -> np.ndarray:
     """Rx(angle) as 4x4 matrices; shape (..., 4, 4) for array input."""
     c, s = np.cos(angle), np.sin(angle)

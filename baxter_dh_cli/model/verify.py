@@ -357,7 +357,7 @@ def nearly_parallel(chain) -> tuple[str, str, float] | None:
     axes = [f[:3, :3] @ j.axis for f, j in zip(frames[:-1], chain.joints, strict=True)]
     best = None
     for i in range(len(axes) - 1):
-        cross = float(np.linalg.norm(tf.cross(axes[i], axes[i + 1])))
+        cross = float(tf.norm(tf.cross(axes[i], axes[i + 1])))
         angle = math.atan2(cross, abs(float(np.dot(axes[i], axes[i + 1]))))
         if 0.0 < angle < NEARLY_PARALLEL and (best is None or angle < best[2]):
             best = (chain.joints[i].name, chain.joints[i + 1].name, angle)
