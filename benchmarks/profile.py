@@ -116,7 +116,7 @@ def main(argv=None) -> int:
     share = total_ours / total_deps
     ok = share < 1 / 6  # issue 6: the tool's own work costs less than a sixth of its imports
     print(
-        f"{'ok  ' if ok else 'MISS'}{'the tool, imports and work':34s} {total_ours:8.1f}  "
+        f"{'ok  ' if ok else 'MISS'} {'the tool, imports and work':33s} {total_ours:8.1f}  "
         f"({share:.2f} of the dependencies; target < 1/6)"
     )
     return 0 if ok or args.report_only else 1
