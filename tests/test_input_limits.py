@@ -297,9 +297,10 @@ def test_ctrl_c_during_an_expansion_leaves_no_process_behind(tmp_path):
                 children = f.read().split()
             time.sleep(0.05)
         assert children, "the expansion's child process never started"
-        # What Ctrl-C does: SIGINT to the whole foreground group. Again until it acts: during
-        # yourdfpy's import (which overlaps the expansion) trimesh's optional imports swallow a
-        # KeyboardInterrupt, as a user would press Ctrl-C again.
+        # What Ctrl-C does: SIGINT to the whole foreground group, again until it acts, as a user
+        # would press it again. During yourdfpy's import (which overlaps the expansion) it is
+        # held until the import ends (interrupts.deferred: inside manifold3d's initialisation
+        # it aborted the process, SIGABRT, with a nanobind error instead of exit 130).
         while p.poll() is None and time.monotonic() < deadline + 60:
             os.killpg(p.pid, signal.SIGINT)
             try:

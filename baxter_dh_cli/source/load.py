@@ -176,9 +176,15 @@ def prepare_parser() -> None:
     xacro runs in a child process (``xacro_limits.Child``), whose expression sandbox installs
     its audit hook there, not here. ``load_and_parse`` starts the expansion first and imports
     yourdfpy while the child works: the fork is cheapest from the smaller process, and the two
-    overlap.
+    overlap. Ctrl-C and SIGTERM are held until the import ends (``interrupts.deferred``: one
+    that lands inside a compiled extension's initialisation aborts the process).
     """
-    import yourdfpy  # noqa: F401
+    if "yourdfpy" in sys.modules:
+        return
+    from baxter_dh_cli import interrupts
+
+    with interrupts.deferred():
+        import yourdfpy  # noqa: F401
 
 
 def parse(text: str, filename: str = "<string>"):
@@ -192,6 +198,7 @@ def parse(text: str, filename: str = "<string>"):
     """
     root, defects, unlimited = urdfcheck.checked(text, filename, _LOCATIONS.get(text))
     rpy = urdfcheck.written_rpy(root)
+    prepare_parser()
     import yourdfpy
 
     from baxter_dh_cli.source import urdfmodel  # (imports yourdfpy)
