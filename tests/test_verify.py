@@ -130,3 +130,37 @@ def test_the_pass_verifies_the_configurations_that_configurations_draws(monkeypa
     assert [len(q) for q in seen] == [verify.BLOCK, verify.BLOCK, 18]
     expected = verify.configurations(conv.chain, samples, seed=3)
     assert np.array_equal(np.concatenate(seen), expected)
+
+
+def test_pooled_buffers_are_apart_aligned_and_of_their_type():
+    """Work(pooled=True) cuts its arrays from shared chunks: none overlaps another, each is
+    aligned as numpy's own (64 bytes), and one larger than a chunk gets a chunk of its own."""
+    work = kinematics.Work(pooled=True)
+    shapes = [((3, 8192), float), ((7, 8192), complex), ((4, 3, 8193), float), ((11,), float)]
+    arrays = [work.get(("k", i), shape, dtype) for i, (shape, dtype) in enumerate(shapes)]
+    arrays.append(work.get("big", (kinematics.Work.CHUNK // 8 + 5,)))
+    for i, a in enumerate(arrays):
+        assert a.ctypes.data % 64 == 0 and a.flags.c_contiguous and a.flags.writeable
+        for b in arrays[i + 1 :]:
+            assert not np.shares_memory(a, b)
+    assert [a.dtype for a in arrays] == [np.dtype(float), np.dtype(complex), np.dtype(float)] + 2 * [
+        np.dtype(float)
+    ]
+    assert work.get(("k", 0), (3, 100)).base is not None  # the same buffer again, a smaller view
+    assert np.shares_memory(work.get(("k", 0), (3, 100)), arrays[0])
+
+
+def test_pooled_buffers_give_the_same_errors_bit_for_bit(baxter):
+    chain, model = baxter
+    q = verify.configurations(chain, verify.BLOCK - 1, seed=11)
+    plans = [kinematics.chain_plan(chain)]
+    dh_plan = kinematics.dh_plan(model)
+    found = []
+    for pooled in (False, True):
+        work = kinematics.Work(pooled=pooled)
+        ((position, orientation),) = verify._errors([chain], model, q, dh_plan, plans, work)
+        found.append((position.copy(), orientation.copy()))
+    (p0, o0), (p1, o1) = found
+    assert np.array_equal(p0, p1) and np.array_equal(o0, o1)
+    independent_p, independent_o = verify.errors(chain, model, q)  # a fresh, plain Work
+    assert np.array_equal(p1, independent_p) and np.array_equal(o1, independent_o)

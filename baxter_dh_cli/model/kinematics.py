@@ -250,18 +250,49 @@ def sincos(x: np.ndarray, out: np.ndarray, work: Work, bound: float | None = Non
 
 class Work:
     """Arrays reused from one block of configurations to the next, by name: a fresh array for
-    every operation costs a page fault per page, more than the arithmetic on it."""
+    every operation costs a page fault per page, more than the arithmetic on it.
 
-    def __init__(self) -> None:
+    ``pooled``: the arrays are cut from chunks of at least ``CHUNK`` bytes, which numpy asks the
+    kernel to back with huge pages (as it does for every array of 4 MiB or more): the ~10 MB of
+    buffers a verification of many blocks works through then cost a few faults instead of
+    thousands, and stay within the TLB's reach (~9% of 100,000 configurations here). Left off
+    for a single block, whose few small pages cost less than clearing one huge page.
+    """
+
+    CHUNK = 8 << 20
+
+    def __init__(self, pooled: bool = False) -> None:
         self._arrays: dict = {}
+        self._pooled = pooled
+        self._chunk: np.ndarray | None = None
+        self._top = 0
 
     def get(self, key, shape, dtype=float) -> np.ndarray:
         size = math.prod(shape)
         have = self._arrays.get(key)
         if have is None or have.size < size or have.dtype != np.dtype(dtype):
-            have = np.empty(size, dtype)
+            have = self._new(size, np.dtype(dtype))
             self._arrays[key] = have
         return have[:size].reshape(shape)
+
+    def _new(self, size: int, dtype: np.dtype) -> np.ndarray:
+        if not self._pooled:
+            return np.empty(size, dtype)
+        nbytes = size * dtype.itemsize
+        start = self._aligned(self._top)
+        if self._chunk is None or start + nbytes > self._chunk.size:
+            self._chunk = np.empty(max(self.CHUNK, nbytes) + 64, np.uint8)
+            self._top = 0
+            start = self._aligned(0)
+        self._top = start + nbytes
+        return self._chunk[start : start + nbytes].view(dtype)
+
+    def _aligned(self, offset: int) -> int:
+        """The first offset at or after ``offset`` whose address is a multiple of 64 bytes (as
+        numpy aligns its own arrays, for its SIMD loops)."""
+        if self._chunk is None:
+            return offset
+        return offset + (-(self._chunk.ctypes.data + offset) % 64)
 
 
 class Motions:

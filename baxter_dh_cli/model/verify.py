@@ -289,10 +289,10 @@ def check_each(
     bound = None
     if _plain(chains[0]):
         bound = float(np.abs(bounds[turning]).max()) * (1 + 1e-12) if turning else 0.0
-    work = kinematics.Work()
+    total = samples + 1
+    work = kinematics.Work(pooled=total > BLOCK)  # many blocks: buffers on huge pages
     worst: list[list[float]] = [[] for _ in chains]
     sums = np.zeros((len(chains), 2))
-    total = samples + 1
     # configurations() block by block: the generator's stream does not depend on how it is
     # cut, so these are its numbers bit for bit, without holding them all
     rng = np.random.default_rng(seed)
