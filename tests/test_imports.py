@@ -130,7 +130,7 @@ def test_the_walk_sees_relative_local_and_absolute_imports(tmp_path):
 # The floors of the package, bottom up: a module imports modules on its own floor or below,
 # never above (the package's own __init__, the version and the public facade, stands aside).
 FLOORS = (
-    ("errors", "defaults", "messages", "output", "schema", "robots"),
+    ("errors", "defaults", "messages", "output", "interrupts", "schema", "robots"),
     ("source",),
     ("model", "calibration"),
     ("tables",),
