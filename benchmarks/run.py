@@ -6,8 +6,8 @@
 Every figure compares whole processes measured in the same run on this machine, the two
 commands of a pair run one after the other in each round: the median over the rounds of their
 ratio (the verification: of the seconds its samples add, by the tool's own clock, over
-pinocchio's loop). Prints each ratio beside its
-target and exits 1 where one is missed (0 with --report-only). Needs pinocchio (pip install pin)
+pinocchio's loop). Prints each figure beside its target and exits 1 where one is missed (0 with
+--report-only). Needs pinocchio (pip install pin)
 for the FK benchmark.
 Not part of the test suite: timings belong here, not in tests.
 """
@@ -122,11 +122,10 @@ q = verify.configurations(the_chain, int(sys.argv[1]), 0)
 idx = [model.joints[model.getJointId(j.name)].idx_q for j in the_chain.joints]
 cfgs = np.tile(pin.neutral(model), (len(q), 1))
 cfgs[:, idx] = q
-clock = time.process_time if sys.argv[2:] == ["cpu"] else time.perf_counter
-start = clock()
+start = time.perf_counter()  # wall-clock, as the tool's --report times
 for cfg in cfgs:
     pin.forwardKinematics(model, data, cfg)
-print(clock() - start)
+print(time.perf_counter() - start)
 """
 
 
@@ -291,10 +290,11 @@ def bench_verify(rounds: int) -> list[tuple]:
 
     Each round runs the conversion of one Baxter file with 100,000 and with 10 samples, as
     whole processes, and pinocchio's loop over the same 100,000 configurations. The tool's own
-    clock around the file's whole conversion (``--report``'s "total": load, parse, solve,
-    verification, export) gives the difference, as pinocchio's clock around its loop gives its
-    time: a 60 ms signal, which two process times (~1.2 s each, varying by ±0.05 s from one
-    start to the next) would bury. The processes' medians are shown beside it.
+    clock around the chain's conversion once read and parsed (``chain_seconds``) gives the
+    difference, as pinocchio's clock around its loop gives its time: a 60 ms signal, which two
+    process times (~1.2 s each, varying by ±0.05 s from one start to the next) would bury. The
+    processes' medians are shown beside it. Both clocks are wall-clock, with ``--cpu`` too (the
+    tool's report times the wall): the processes' times follow ``--cpu``.
     """
     f = folders()
     one = f.baxters(1)
@@ -305,7 +305,7 @@ def bench_verify(rounds: int) -> list[tuple]:
         )
         for n, path in reports.items()
     }
-    loop = [PY, "-c", PINOCCHIO_LOOP, "100000", CLOCK["mode"]]
+    loop = [PY, "-c", PINOCCHIO_LOOP, "100000"]
     for cmd in cmds.values():
         wall(cmd)  # warm the file cache and the bytecode
     times: dict[str, list[float]] = {name: [] for name in cmds}

@@ -33,7 +33,6 @@ class Options:
     all_chains: bool = False
     self_check: str = "all"  # what exported scripts check: all, poses or none (export.render)
     command: str | None = None
-    check: bool = False  # --check: also render each output in the other placement, to tell
     name: str | None = None  # the outputs' stem instead of the input's (a config's robot name)
     # --check: the out-dir whose committed outputs each task compares its own with, where it
     # runs (in a worker, beside the others' work, not one by one in the parent afterwards)

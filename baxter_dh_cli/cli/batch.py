@@ -39,7 +39,7 @@ def run_config(config, report_path, report_format, jobs, check, quiet, err) -> i
         _line(err, NO_SANDBOX_NOTICE)
     plan = []
     for job in config.jobs:
-        options = batch.with_command(replace(job.options, check=check))
+        options = batch.with_command(replace(job.options, committed=str(config.out_dir) if check else None))
         found = batch.discover([job.input])
         if not found:
             raise ConfigError(
@@ -61,8 +61,6 @@ def _run_plan(plan, folder: Path, report_path, report_format, jobs, check, quiet
         _line(err, f"error: {e}")
         return 1
     jobs = pool.worker_count(jobs, len(plan))
-    if check:  # each task compares its outputs where it runs
-        plan = _committed_in(plan, folder)
     results = _run(plan, jobs, err)
     records = [record for record, _ in results]
     if report_path:
@@ -106,20 +104,6 @@ def _run_plan(plan, folder: Path, report_path, report_format, jobs, check, quiet
     if statuses - {"ok", "unchanged", "skipped"} == {"verification-failed"}:
         return 3
     return 1
-
-
-def _committed_in(plan, folder: Path):
-    """The plan with each task's options naming ``folder`` as the committed outputs' (the same
-    options object for the tasks that shared one)."""
-    from dataclasses import replace
-
-    made: dict[int, object] = {}
-    out = []
-    for path, searched, options in plan:
-        if id(options) not in made:
-            made[id(options)] = replace(options, committed=str(folder))
-        out.append((path, searched, made[id(options)]))
-    return out
 
 
 def _report_clash(report_path, folder: Path, records) -> str | None:

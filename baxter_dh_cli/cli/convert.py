@@ -207,7 +207,11 @@ def convert(
             srdf=srdf,
         )
         options = batch.Options(
-            formats=formats, request=request, all_chains=all_chains, self_check=self_check, check=check
+            formats=formats,
+            request=request,
+            all_chains=all_chains,
+            self_check=self_check,
+            committed=out_dir if check else None,
         )
         from baxter_dh_cli.cli.batch import run_batch
         from baxter_dh_cli.messages import console

@@ -142,13 +142,37 @@ def require_size(samples: int, width: int) -> None:
 def configurations(chain, samples: int, seed: int = 0) -> np.ndarray:
     """The zero pose followed by ``samples`` uniform random configurations within the limits."""
     bounds = _sampling(chain, samples, seed)
-    # rng.uniform(lo, hi) is lo + (hi - lo) · random(), drawn in the same order: the same
-    # numbers bit for bit (tests/test_verify.py), at half the cost of its broadcasting loop.
-    q = np.zeros((samples + 1, len(bounds)))
-    np.random.default_rng(seed).random(out=q[1:])
-    q[1:] *= bounds[:, 1] - bounds[:, 0]
-    q[1:] += bounds[:, 0]
+    q = np.empty((samples + 1, len(bounds)))
+    for start, block in _draws(bounds, samples, seed, kinematics.Work()):
+        q[start : start + len(block)] = block
     return q
+
+
+def _draws(bounds: np.ndarray, samples: int, seed: int, work: kinematics.Work):
+    """(first row, configurations (count, n)) of each block of ``configurations`` in turn, in
+    ``work``'s buffers (valid until the next block): the zero pose, then ``samples`` draws.
+
+    rng.uniform(lo, hi) is lo + (hi - lo) · random(), drawn in the same order: the same numbers
+    bit for bit (tests/test_verify.py), at half the cost of its broadcasting loop; and the
+    generator's stream does not depend on how it is cut, so a block's are those of one draw.
+    """
+    lo, span = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
+    total = samples + 1
+    rng = np.random.default_rng(seed)
+    for i in range(0, total, BLOCK):
+        count = min(BLOCK, total - i)
+        u = work.get("u", (count, len(bounds)))
+        if i == 0:
+            u[0] = 0.0
+            rng.random(out=u[1:])
+        else:
+            rng.random(out=u)
+        rows = work.get("q", (len(bounds), count))  # joint by joint: what the products read
+        np.multiply(u.T, span[:, None], out=rows)
+        rows += lo[:, None]
+        if i == 0:
+            rows[:, 0] = 0.0  # the zero pose
+        yield i, rows.T
 
 
 def _sampling(chain, samples: int, seed: int) -> np.ndarray:
@@ -280,7 +304,6 @@ def check_each(
     if not all(np.array_equal(sample_ranges(c), first) for c in chains[1:]):
         return [check(c, model, samples, seed, tolerance, tolerance_orientation) for c in chains]
     bounds = _sampling(chains[0], samples, seed)
-    lo, span = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
     dh_plan = kinematics.dh_plan(model)
     plans = [kinematics.chain_plan(c) for c in chains]
     # |q| of the turning joints <= this (a margin for the rounding of lo + span · u), where
@@ -291,27 +314,12 @@ def check_each(
         bound = float(np.abs(bounds[turning]).max()) * (1 + 1e-12) if turning else 0.0
     total = samples + 1
     work = kinematics.Work(pooled=total > BLOCK)  # many blocks: buffers on huge pages
-    worst: list[list[float]] = [[] for _ in chains]
+    worst = np.zeros((len(chains), 2))  # errors are >= 0 (or NaN, which np.maximum keeps)
     sums = np.zeros((len(chains), 2))
-    # configurations() block by block: the generator's stream does not depend on how it is
-    # cut, so these are its numbers bit for bit, without holding them all
-    rng = np.random.default_rng(seed)
-    for i in range(0, total, BLOCK):
-        count = min(BLOCK, total - i)
-        u = work.get("u", (count, len(bounds)))
-        if i == 0:
-            u[0] = 0.0
-            rng.random(out=u[1:])
-        else:
-            rng.random(out=u)
-        rows = work.get("q", (len(bounds), count))  # the configurations, joint by joint
-        np.multiply(u.T, span[:, None], out=rows)  # as configurations() does
-        rows += lo[:, None]
-        if i == 0:
-            rows[:, 0] = 0.0  # the zero pose
-        found = _errors(chains, model, rows.T, dh_plan, plans, work, bound)
-        for k, (position, orientation) in enumerate(found):
-            worst[k] += [float(position.max()), float(orientation.max())]
+    for _, q in _draws(bounds, samples, seed, work):  # block by block, never all at once
+        found = _errors(chains, model, q, dh_plan, plans, work, bound)
+        for k, (position, orientation) in enumerate(found):  # in block order: the same sums
+            worst[k] = np.maximum(worst[k], (float(position.max()), float(orientation.max())))
             sums[k] += position.sum(), orientation.sum()
     reports = []
     for k in range(len(chains)):
@@ -319,9 +327,9 @@ def check_each(
             Report(
                 samples=samples,
                 seed=seed,
-                max_position=float(np.max(worst[k][0::2])),
+                max_position=float(worst[k, 0]),
                 mean_position=float(sums[k, 0] / total),
-                max_orientation=float(np.max(worst[k][1::2])),
+                max_orientation=float(worst[k, 1]),
                 mean_orientation=float(sums[k, 1] / total),
                 tolerance_position=tolerance,
                 tolerance_orientation=tolerance if tolerance_orientation is None else tolerance_orientation,
